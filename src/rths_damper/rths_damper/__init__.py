@@ -1,0 +1,1 @@
+"""Physical substructure: servo-hydraulic actuator, PWM amplifier and coil, hyperbolic-tangent MR damper plant."""

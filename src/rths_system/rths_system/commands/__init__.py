@@ -1,0 +1,1 @@
+"""One module per ``./rths`` sub-command (see :mod:`rths_system.cli`)."""
