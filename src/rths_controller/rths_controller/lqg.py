@@ -1,0 +1,303 @@
+"""Primary controller: discrete LQG (LQR + Kalman filter) on a reduced modal design model.
+
+Design model
+------------
+From the bridge's :class:`rths_bridge.modal.ModalModel` keep the ``design_modes`` lowest modes,
+take the continuous state space with state ``x = [q; q']`` and discretise it with a zero-order
+hold at ``dt`` (1/1024 s), the same hold the bridge kernels use::
+
+    x[k+1] = Ad x[k] + Bd f[k] + Gd w[k]          (f: damper forces, N, tension positive)
+    y[k]   = Cy x[k] + v[k]                        (y: strain.ctrl0..2, m/m)
+    z[k]   = Cz x[k]                               (z: strain.grid*, m/m, the LQR output)
+
+There is no direct feed-through: the bridge convolution only uses forces up to ``k-1``
+(``y[k] = y_t[k] + sum_{m>=1} H[m] f[k-m]``), which is exactly the ZOH model above with the
+force ``f[k-1]`` acting over ``[t_{k-1}, t_k]``.
+
+Internally the design works on scaled signals (forces in kN, strains in microstrain, see
+:mod:`rths_controller.config`); gains are converted back so that every public quantity is SI.
+
+Truck as process noise
+----------------------
+The truck is not known to the controller.  It is modelled as a point force ``w`` (white, zero
+mean, standard deviation ``process_noise_kN`` per step) whose position is uniformly distributed
+over the span.  Its modal force is ``phi(x) w``; averaged over the position,
+``E[phi phi'] = (1/L) int phi phi' dx = I / (m L)`` for mass-normalised modes of a girder line
+of uniform mass per length ``m`` (orthogonality).  So the process noise enters every modal
+acceleration independently with variance ``sigma_w^2 / M_line`` where ``M_line = m L`` is the
+modal mass-normalisation mass (``ModalModel.meta["mass_kg"]`` when the bridge model provides
+it, else 1 kg per unit modal mass).  ``Gd`` is the ZOH input matrix of ``[0; I]``.
+
+Gain conventions (stated once, used everywhere)
+-----------------------------------------------
+* LQR: ``f[k] = -K x_hat[k|k]`` with ``K = (R + Bd' P Bd)^{-1} Bd' P Ad`` and ``P`` from
+  ``scipy.linalg.solve_discrete_are(Ad, Bd, Q, R)``; the cost is
+  ``sum_k x' Q x + f' R f``.
+* Kalman: the *measurement-update* (current-estimator, "MATLAB dlqe M") form::
+
+      x_hat[k|k-1] = Ad x_hat[k-1|k-1] + Bd f[k-1]           (time update, known input)
+      x_hat[k|k]   = x_hat[k|k-1] + M (y[k] - Cy x_hat[k|k-1])  (measurement update)
+
+  with ``M = Pp Cy' (Cy Pp Cy' + V)^{-1}`` and ``Pp`` the steady *a-priori* error covariance
+  from ``solve_discrete_are(Ad', Cy', W, V)``, ``W = Gd Qw Gd'``.  The predictor gain of
+  python-control's ``dlqe`` is ``L = Ad M`` (``x_hat[k+1|k] = Ad x_hat[k|k-1] + Bd f[k] +
+  L (y[k] - Cy x_hat[k|k-1])``); :attr:`LQGDesign.L_predictor` holds it for comparison.
+  The current-estimator form uses ``y[k]`` in the force of step ``k`` (the controller runs
+  after the convolution of step ``k``, ARCHITECTURE step 3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .config import FORCE_SCALE, SENSOR_NAMES, STRAIN_SCALE, ControllerConfig
+
+_PSD_TOL = 1e-10
+
+
+# --------------------------------------------------------------------------- generic helpers
+def _check_square_psd(name: str, M: np.ndarray, n: int, definite: bool) -> np.ndarray:
+    M = np.atleast_2d(np.asarray(M, dtype=float))
+    if M.shape != (n, n):
+        raise ValueError(f"{name}: shape {M.shape}, expected {(n, n)}")
+    if not np.all(np.isfinite(M)):
+        raise ValueError(f"{name}: contains NaN or infinite values")
+    if not np.allclose(M, M.T, rtol=1e-10, atol=1e-12 * max(1.0, np.abs(M).max())):
+        raise ValueError(f"{name}: must be symmetric")
+    ev = np.linalg.eigvalsh(0.5 * (M + M.T))
+    scale = max(1.0, float(np.abs(ev).max()))
+    if definite and ev.min() <= _PSD_TOL * scale:
+        raise ValueError(f"{name}: must be positive definite (smallest eigenvalue {ev.min():.3g})")
+    if not definite and ev.min() < -_PSD_TOL * scale:
+        raise ValueError(
+            f"{name}: must be positive semi-definite (smallest eigenvalue {ev.min():.3g})"
+        )
+    return 0.5 * (M + M.T)
+
+
+def dlqr(A, B, Q, R):
+    """Discrete LQR: returns ``(K, P)`` with ``u = -K x`` minimising ``sum x'Qx + u'Ru``.
+
+    ``Q`` must be symmetric positive semi-definite, ``R`` symmetric positive definite, else
+    ValueError.  ``K = (R + B'PB)^{-1} B'PA``.
+    """
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    B = np.asarray(B, dtype=float).reshape(A.shape[0], -1)
+    Q = _check_square_psd("Q (LQR state weight)", Q, A.shape[0], definite=False)
+    R = _check_square_psd("R (LQR input weight)", R, B.shape[1], definite=True)
+    P = scipy.linalg.solve_discrete_are(A, B, Q, R)
+    K = np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+    return K, P
+
+
+def dlqe(A, G, C, Qw, Rv):
+    """Discrete steady-state Kalman filter.
+
+    Model ``x[k+1] = A x + B u + G w``, ``y = C x + v``, ``cov(w) = Qw``, ``cov(v) = Rv``.
+    Returns ``(M, L, Pp)``: the measurement-update gain ``M`` (``x[k|k] = x[k|k-1] +
+    M (y - C x[k|k-1])``), the predictor gain ``L = A M`` and the a-priori covariance ``Pp``.
+    ``Qw`` must be positive semi-definite, ``Rv`` positive definite, else ValueError.
+    """
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    n = A.shape[0]
+    G = np.asarray(G, dtype=float).reshape(n, -1)
+    C = np.asarray(C, dtype=float).reshape(-1, n)
+    Qw = _check_square_psd("process noise covariance", Qw, G.shape[1], definite=False)
+    Rv = _check_square_psd("measurement noise covariance", Rv, C.shape[0], definite=True)
+    W = G @ Qw @ G.T
+    W = 0.5 * (W + W.T)
+    Pp = scipy.linalg.solve_discrete_are(A.T, C.T, W, Rv)
+    S = C @ Pp @ C.T + Rv
+    M = np.linalg.solve(S, C @ Pp).T  # Pp C' S^{-1} (S symmetric)
+    return M, A @ M, Pp
+
+
+def zoh(A, B, dt):
+    """Zero-order-hold discretisation (matrix exponential of the augmented matrix)."""
+    n, m = B.shape
+    aug = np.zeros((n + m, n + m))
+    aug[:n, :n] = A
+    aug[:n, n:] = B
+    E = scipy.linalg.expm(aug * dt)
+    return E[:n, :n], E[:n, n:]
+
+
+# --------------------------------------------------------------------------- sensors
+def _positions(meta: dict, keys) -> np.ndarray | None:
+    for k in keys:
+        if k in meta and meta[k] is not None:
+            return np.asarray(meta[k], dtype=float).ravel()
+    return None
+
+
+def check_sensor_positions(model, sensor_names=SENSOR_NAMES) -> None:
+    """Refuse strain sensors outside the span ``0 < x < L`` (ValueError naming the sensor).
+
+    Positions are read from ``model.meta`` (``ctrl_x_m``/``sensor_x_m``, span ``length_m``/
+    ``span_m``/``L``) when the bridge model records them; a sensor missing from the model's
+    outputs is refused too.
+    """
+    missing = [nm for nm in sensor_names if nm not in model.output_names]
+    if missing:
+        raise ValueError(
+            f"controller sensors: {missing[0]!r} is not an output of the bridge model "
+            f"(outputs include {[n for n in model.output_names if n.startswith('strain.ctrl')]})"
+        )
+    meta = model.meta or {}
+    xs = _positions(meta, ("ctrl_x_m", "sensor_x_m", "ctrl_positions_m"))
+    span = None
+    for k in ("length_m", "span_m", "L_m", "L"):
+        if k in meta:
+            span = float(meta[k])
+            break
+    if xs is None or span is None:
+        return
+    for nm in sensor_names:
+        i = int(nm.replace("strain.ctrl", "")) if nm.startswith("strain.ctrl") else None
+        if i is None or i >= xs.size:
+            continue
+        if not 0.0 < xs[i] < span:
+            raise ValueError(
+                f"controller sensors: {nm} at x = {xs[i]:g} m lies outside the span (0, {span:g}) m"
+            )
+
+
+def grid_output_names(model) -> list[str]:
+    names = [nm for nm in model.output_names if nm.startswith("strain.grid")]
+    if not names:
+        raise ValueError("controller: the bridge model has no strain.grid* outputs to weight")
+    return sorted(names, key=lambda s: int(s[len("strain.grid"):]))
+
+
+# --------------------------------------------------------------------------- design
+@dataclass(frozen=True, eq=False)
+class LQGDesign:
+    """The discrete design model and gains, all in SI units (see module docstring)."""
+
+    dt: float
+    Ad: np.ndarray  # (n, n)
+    Bd: np.ndarray  # (n, n_d) per N
+    Cy: np.ndarray  # (3, n) m/m per state
+    Cz: np.ndarray  # (n_grid, n)
+    K: np.ndarray  # (n_d, n): f = -K x_hat, N per state unit
+    M: np.ndarray  # (n, 3): measurement-update gain, state per (m/m)
+    L_predictor: np.ndarray  # (n, 3) = Ad M
+    mode_indices: tuple[int, ...]
+    sensor_names: tuple[str, ...]
+    grid_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+
+    @property
+    def n_states(self) -> int:
+        return int(self.Ad.shape[0])
+
+
+def design_lqg(model, config: ControllerConfig, dt: float, sensor_names=SENSOR_NAMES,
+               n_dampers: int | None = None) -> LQGDesign:
+    """Reduced-order LQG design from a bridge ModalModel (see module docstring)."""
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"run.dt: must be > 0, got {dt!r}")
+    check_sensor_positions(model, sensor_names)
+    grid = grid_output_names(model)
+    n_in = model.n_inputs
+    if n_dampers is not None and n_dampers != n_in:
+        raise ValueError(
+            f"controller: the bridge model has {n_in} damper inputs, but {n_dampers} dampers were asked for"
+        )
+    if n_in == 0:
+        raise ValueError("controller: the bridge model has no damper inputs")
+    nm = min(config.design_modes, model.n_modes)
+    order = np.argsort(model.omega, kind="stable")[:nm]
+    om = model.omega[order]
+    ze = model.zeta[order]
+    A = np.zeros((2 * nm, 2 * nm))
+    A[:nm, nm:] = np.eye(nm)
+    A[nm:, :nm] = -np.diag(om**2)
+    A[nm:, nm:] = -np.diag(2 * ze * om)
+    Bf = np.zeros((2 * nm, n_in))
+    Bf[nm:] = model.input_shapes[order]
+    Bw = np.zeros((2 * nm, nm))
+    Bw[nm:] = np.eye(nm)
+
+    def c_of(names):
+        idx = model.output_index(names)
+        return np.hstack([model.output_q[idx][:, order], model.output_qdot[idx][:, order]])
+
+    Cy = c_of(list(sensor_names))
+    Cz = c_of(grid)
+
+    # scaled design: u in kN, y and z in microstrain
+    Ad, Bfd = zoh(A, np.hstack([Bf, Bw]), dt)
+    Bd = Bfd[:, :n_in]
+    Gd = Bfd[:, n_in:]
+    Bs = Bd * FORCE_SCALE
+    Cys = Cy / STRAIN_SCALE
+    Czs = Cz / STRAIN_SCALE
+    ng = Czs.shape[0]
+    if config.output_weighting == "sum":
+        row = Czs.sum(axis=0, keepdims=True) / ng
+        Q = config.strain_weight * (row.T @ row)
+    else:
+        Q = config.strain_weight * (Czs.T @ Czs) / ng
+    R = config.force_weight * np.eye(n_in)
+    Ks, _ = dlqr(Ad, Bs, Q, R)
+
+    mass = float((model.meta or {}).get("mass_kg", 1.0))
+    if not mass > 0:
+        raise ValueError(f"bridge model meta.mass_kg: must be > 0, got {mass}")
+    qw = (config.process_noise_kN * FORCE_SCALE) ** 2 / mass  # (modal force)^2 per mode
+    Qw = qw * np.eye(nm)
+    Rv = config.measurement_noise_ue**2 * np.eye(Cys.shape[0])
+    Ms, Ls, _ = dlqe(Ad, Gd, Cys, Qw, Rv)
+
+    K = Ks * FORCE_SCALE  # N per state unit
+    M = Ms / STRAIN_SCALE  # state per (m/m)
+    return LQGDesign(
+        dt=float(dt), Ad=Ad, Bd=Bd, Cy=Cy, Cz=Cz, K=K, M=M, L_predictor=Ad @ M,
+        mode_indices=tuple(int(i) for i in order), sensor_names=tuple(sensor_names),
+        grid_names=tuple(grid), input_names=tuple(model.input_names),
+    )
+
+
+class LQGController:
+    """The primary controller: ``desired(k, strains, f_prev) -> f_desired`` (N, per damper).
+
+    ``strains``: the three sensor strains ``y[k]`` (m/m) in ``design.sensor_names`` order;
+    ``f_prev``: the measured forces ``f[k-1]`` (N; zeros at k = 0).  Deterministic: the state
+    is the estimate only; :meth:`reset` returns to the zero initial estimate.
+    """
+
+    def __init__(self, design: LQGDesign):
+        self.design = design
+        self.reset()
+
+    def reset(self) -> None:
+        self.x_post = np.zeros(self.design.n_states)  # x_hat[k-1|k-1]
+        self._k_last: int | None = None
+
+    def desired(self, k: int, strains, f_prev) -> np.ndarray:
+        d = self.design
+        y = np.asarray(strains, dtype=float).reshape(-1)
+        f = np.asarray(f_prev, dtype=float).reshape(-1)
+        if y.shape[0] != d.Cy.shape[0]:
+            raise ValueError(f"controller: expected {d.Cy.shape[0]} strains, got {y.shape[0]}")
+        if f.shape[0] != d.Bd.shape[1]:
+            raise ValueError(f"controller: expected {d.Bd.shape[1]} damper forces, got {f.shape[0]}")
+        if self._k_last is not None and k != self._k_last + 1:
+            raise ValueError(f"controller: step {k} after step {self._k_last} (steps must be consecutive)")
+        if self._k_last is None and k != 0:
+            raise ValueError(f"controller: first step must be k = 0, got {k}")
+        if k == 0:
+            x_prior = np.zeros(d.n_states)  # nothing known before the first sample
+        else:
+            x_prior = d.Ad @ self.x_post + d.Bd @ f
+        self.x_post = x_prior + d.M @ (y - d.Cy @ x_prior)
+        self._k_last = k
+        return -(d.K @ self.x_post)
+
+    def estimate(self) -> np.ndarray:
+        """The current a-posteriori state estimate x_hat[k|k]."""
+        return self.x_post.copy()

@@ -1,0 +1,76 @@
+import numpy as np
+import pytest
+
+from rths_controller.clipped import BACKDRIVE, HOLD, OVERDRIVE, ClippedOptimal, clipped_action
+from rths_controller.config import ControllerConfig
+
+BAND, BAND_N = 0.1, 50.0
+
+
+@pytest.mark.parametrize(
+    "f_des, f_meas, action",
+    [
+        (0.0, 5000.0, BACKDRIVE),  # no force wanted
+        (40.0, 30.0, BACKDRIVE),  # below the absolute band: no force wanted
+        (10e3, -5e3, BACKDRIVE),  # opposite signs: the damper cannot push that way
+        (-10e3, 5e3, BACKDRIVE),
+        (10e3, 0.0, BACKDRIVE),  # no measured force: sign unknown, stay off
+        (10e3, 5e3, OVERDRIVE),  # same sign, too small
+        (-10e3, -5e3, OVERDRIVE),
+        (10e3, 10e3, HOLD),  # on target
+        (10e3, 9.0e3, HOLD),  # inside tol = 0.1 * 10e3 + 50 = 1050 N
+        (-10e3, -11.0e3, HOLD),
+        (10e3, 8.9e3, OVERDRIVE),  # just outside the band, below
+        (10e3, 11.1e3, BACKDRIVE),  # just outside the band, above
+        (-10e3, -12e3, BACKDRIVE),
+    ],
+)
+def test_truth_table(f_des, f_meas, action):
+    assert clipped_action(np.array([f_des]), np.array([f_meas]), BAND, BAND_N)[0] == action
+
+
+def test_classical_clipped_optimal_is_the_zero_band_case():
+    rng = np.random.default_rng(1)
+    fd = rng.normal(0, 1e4, 500)
+    fm = rng.normal(0, 1e4, 500)
+    act = clipped_action(fd, fm, 0.0, 0.0)
+    classical = np.where((fd - fm) * fm > 0, OVERDRIVE, BACKDRIVE)
+    # with a zero band, hold only happens for exactly equal magnitudes (measure zero here)
+    assert np.array_equal(act, classical)
+
+
+def test_commands_and_hold_memory():
+    cfg = ControllerConfig(hold_band=BAND, hold_band_N=BAND_N, backdrive_current_A=-1.0)
+    sec = ClippedOptimal(cfg, 2)
+    # damper 0 over-driven, damper 1 back-driven
+    i = sec.command([10e3, -10e3], [5e3, 5e3])
+    assert i.tolist() == [7.5, -1.0]
+    # both on target: hold at the level last driven to (2.5 A after over-drive, 0 after back-drive)
+    i = sec.command([10e3, 5e3], [10e3, 5e3])
+    assert i.tolist() == [2.5, 0.0]
+    assert sec.last_action.tolist() == [HOLD, HOLD]
+    i = sec.command([10e3, 5e3], [10e3, 5e3])
+    assert i.tolist() == [2.5, 0.0]
+    # overshoot: back-drive, then a hold keeps 0 A
+    i = sec.command([10e3, 5e3], [12e3, 5e3])
+    assert i.tolist() == [-1.0, 0.0]
+    assert sec.command([10e3, 5e3], [10e3, 5e3]).tolist() == [0.0, 0.0]
+
+
+def test_commands_stay_within_limits():
+    cfg = ControllerConfig()
+    sec = ClippedOptimal(cfg, 3)
+    rng = np.random.default_rng(0)
+    for _ in range(2000):
+        i = sec.command(rng.normal(0, 1e4, 3), rng.normal(0, 1e4, 3))
+        assert np.all(i <= cfg.max_current_A) and np.all(i >= cfg.backdrive_current_A)
+        hold = sec.last_action == HOLD
+        assert np.all(i[hold] <= cfg.hold_current_max_A) and np.all(i[hold] >= 0)
+
+
+def test_shape_errors():
+    sec = ClippedOptimal(ControllerConfig(), 2)
+    with pytest.raises(ValueError, match="expected 2 forces"):
+        sec.command([1.0, 2.0, 3.0], [1.0, 2.0])
+    with pytest.raises(ValueError, match="dampers.count"):
+        ClippedOptimal(ControllerConfig(), 0)
