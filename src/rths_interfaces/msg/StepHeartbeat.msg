@@ -1,0 +1,10 @@
+# Step heartbeat: every node says which step it finished and how long it took.
+# Topic /rths/heartbeat. Publishers: every rths node. Subscribers: latency monitor, recorder.
+uint8 STATE_RUNNING = 0
+uint8 STATE_DONE = 1         # the node finished its last step and is stopping
+uint8 STATE_FAULT = 2        # the node detected a fault (e.g. missing measurements) and is stopping
+std_msgs/Header header
+uint64 k                     # last step index this node completed
+string node                  # node name
+uint8 state                  # STATE_*
+float64 compute_time         # s, time spent on step k inside the node's callback
