@@ -3,7 +3,9 @@
 It is a real (analytical) bridge model, independent of rths_bridge's builder, so the controller
 tests run even while the bridge package changes: mass-normalised modes
 phi_n(x) = sqrt(2/(m L)) sin(n pi x / L), bottom-fibre strain = -c w''(x), two vertical point
-dampers at 0.15 L and 0.85 L (force tension positive pushes the beam up: input shape -phi).
+dampers at 0.15 L and 0.85 L running down to the abutments (as rths_bridge.beam with a 90 degree
+angle): elongation -w(x_j), tension pulls the beam down (input shape +phi), so a passive damper
+dissipates.
 """
 
 import numpy as np
@@ -36,9 +38,9 @@ def beam_model(n_modes=6, n_grid=21, L=23.05, m=11.7e3, EI=2e11 * 0.156074, c=2.
     units = (["strain"] * (len(ctrl_x) + n_grid) + ["m"] + ["m"] * nd + ["m/s"] * nd)
     return ModalModel(
         omega=omega, zeta=np.full(n_modes, zeta), input_names=tuple(f"damper{j}" for j in range(nd)),
-        input_shapes=-phi(dx).T, output_names=tuple(names), output_units=tuple(units),
+        input_shapes=phi(dx).T, output_names=tuple(names), output_units=tuple(units),
         output_q=oq, output_qdot=oqd,
-        meta={"length_m": L, "grid_x_m": grid_x.tolist(), "ctrl_x_m": ctrl_x.tolist(), "mass_kg": m * L},
+        meta={"length_m": L, "grid_x_m": grid_x.tolist(), "ctrl_x_m": ctrl_x.tolist(), "bridge": {"mass_per_length": m}},
     )
 
 

@@ -74,3 +74,12 @@ def test_shape_errors():
         sec.command([1.0, 2.0, 3.0], [1.0, 2.0])
     with pytest.raises(ValueError, match="dampers.count"):
         ClippedOptimal(ControllerConfig(), 0)
+
+
+def test_hold_uses_the_measured_current_clipped_to_the_fitted_range():
+    cfg = ControllerConfig(hold_band=BAND, hold_band_N=BAND_N)
+    sec = ClippedOptimal(cfg, 3)
+    i = sec.command([10e3, 10e3, 10e3], [10e3, 10e3, 10e3], i_meas=[1.2, 3.1, -0.2])
+    assert i.tolist() == [1.2, 2.5, 0.0]
+    with pytest.raises(ValueError, match="expected 3 currents"):
+        sec.command([1.0] * 3, [1.0] * 3, i_meas=[1.0])

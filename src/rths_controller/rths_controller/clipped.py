@@ -13,11 +13,14 @@ clipped-optimal controller of Jiang and Christenson):
   command below the coil current with its full reverse voltage (limited by the 75 V TVS
   clamp), discharging the coil fast; a negative command is passed on unchanged for amplifiers
   that accept it;
-* **hold**: keep the current where it is, i.e. stop over- or back-driving.  The controller does
-  not measure the coil current (ARCHITECTURE step 3 gives it only strains and forces), so it
-  holds the *last level it drove the coil to*: ``hold_current_max_A`` (the 2.5 A top of the
-  fitted range) after an over-drive, 0 A after a back-drive, unchanged after a hold.  Hold
-  commands therefore never exceed ``hold_current_max_A`` and never go below 0 A.
+* **hold**: keep the current where it is, i.e. stop over- or back-driving: command the measured
+  coil current ``i[k-1]`` (``DamperMeasurement.current``; with the current-loop amplifier of
+  ``rths_damper`` a command equal to the coil current applies just ``R i``, so the current
+  stays), clipped to ``[0, hold_current_max_A]``.  When no current measurement is passed
+  (``i_meas=None``; ARCHITECTURE step 3 only promises strains and forces) it holds the *last
+  level it drove the coil to*: ``hold_current_max_A`` (the 2.5 A top of the fitted range)
+  after an over-drive, 0 A after a back-drive, unchanged after a hold.  Either way hold
+  commands never exceed ``hold_current_max_A`` and never go below 0 A.
 
 Truth table (``tol = hold_band * |f_des| + hold_band_N``; "same sign" means
 ``f_des * f_meas > 0``)::
@@ -27,7 +30,7 @@ Truth table (``tol = hold_band * |f_des| + hold_band_N``; "same sign" means
     | |f_des| <= hold_band_N (no force wanted)         | back-drive | backdrive_current_A   |
     | opposite signs or f_meas == 0                    | back-drive | backdrive_current_A   |
     | same sign, |f_meas| <  |f_des| - tol             | over-drive | max_current_A         |
-    | same sign, ||f_meas| - |f_des|| <= tol           | hold       | hold level (see above)|
+    | same sign, ||f_meas| - |f_des|| <= tol           | hold       | i_meas or hold level  |
     | same sign, |f_meas| >  |f_des| + tol             | back-drive | backdrive_current_A   |
 
 The classical clipped-optimal law (Dyke et al. 1996) is the special case ``hold_band = 0``,
@@ -78,8 +81,12 @@ class ClippedOptimal:
         self.hold_level = np.zeros(self.n_dampers)  # the coil level the last drive aimed at, A
         self.last_action = np.full(self.n_dampers, BACKDRIVE, dtype=int)
 
-    def command(self, f_des, f_meas) -> np.ndarray:
-        """Current commands (A) per damper for desired and measured forces (N)."""
+    def command(self, f_des, f_meas, i_meas=None) -> np.ndarray:
+        """Current commands (A) per damper for desired and measured forces (N).
+
+        ``i_meas``: the measured coil currents of the previous step (A), used by *hold*; None
+        falls back to the hold-level memory (module docstring).
+        """
         c = self.config
         fd = np.asarray(f_des, dtype=float).reshape(-1)
         fm = np.asarray(f_meas, dtype=float).reshape(-1)
@@ -89,10 +96,17 @@ class ClippedOptimal:
                 f"and {fm.shape[0]} measured"
             )
         act = clipped_action(fd, fm, c.hold_band, c.hold_band_N)
+        if i_meas is None:
+            hold = self.hold_level
+        else:
+            im = np.asarray(i_meas, dtype=float).reshape(-1)
+            if im.shape[0] != self.n_dampers:
+                raise ValueError(f"clipped-optimal: expected {self.n_dampers} currents, got {im.shape[0]}")
+            hold = np.clip(im, 0.0, c.hold_current_max_A)
         i_cmd = np.where(
             act == OVERDRIVE,
             c.max_current_A,
-            np.where(act == HOLD, self.hold_level, c.backdrive_current_A),
+            np.where(act == HOLD, hold, c.backdrive_current_A),
         )
         self.hold_level = np.where(
             act == OVERDRIVE, c.hold_current_max_A, np.where(act == BACKDRIVE, 0.0, self.hold_level)

@@ -25,8 +25,7 @@ over the span.  Its modal force is ``phi(x) w``; averaged over the position,
 ``E[phi phi'] = (1/L) int phi phi' dx = I / (m L)`` for mass-normalised modes of a girder line
 of uniform mass per length ``m`` (orthogonality).  So the process noise enters every modal
 acceleration independently with variance ``sigma_w^2 / M_line`` where ``M_line = m L`` is the
-modal mass-normalisation mass (``ModalModel.meta["mass_kg"]`` when the bridge model provides
-it, else 1 kg per unit modal mass).  ``Gd`` is the ZOH input matrix of ``[0; I]``.
+line mass of :func:`line_mass_kg`.  ``Gd`` is the ZOH input matrix of ``[0; I]``.
 
 Gain conventions (stated once, used everywhere)
 -----------------------------------------------
@@ -165,6 +164,26 @@ def check_sensor_positions(model, sensor_names=SENSOR_NAMES) -> None:
             )
 
 
+def line_mass_kg(model) -> float:
+    """The mass ``M_line`` of the process-noise model: ``meta["mass_kg"]`` if the model gives it,
+    else ``meta["bridge"]["mass_per_length"] * meta["span_m"]`` (the beam), else 1 kg (modes
+    normalised to unit modal mass with no known line mass: the noise is then per unit modal mass).
+    """
+    meta = model.meta or {}
+    if "mass_kg" in meta:
+        mass = float(meta["mass_kg"])
+    else:
+        br = meta.get("bridge") or {}
+        span = meta.get("span_m", meta.get("length_m"))
+        if "mass_per_length" in br and span is not None:
+            mass = float(br["mass_per_length"]) * float(span)
+        else:
+            mass = 1.0
+    if not (np.isfinite(mass) and mass > 0):
+        raise ValueError(f"bridge model meta: line mass must be > 0, got {mass}")
+    return mass
+
+
 def grid_output_names(model) -> list[str]:
     names = [nm for nm in model.output_names if nm.startswith("strain.grid")]
     if not names:
@@ -245,9 +264,7 @@ def design_lqg(model, config: ControllerConfig, dt: float, sensor_names=SENSOR_N
     R = config.force_weight * np.eye(n_in)
     Ks, _ = dlqr(Ad, Bs, Q, R)
 
-    mass = float((model.meta or {}).get("mass_kg", 1.0))
-    if not mass > 0:
-        raise ValueError(f"bridge model meta.mass_kg: must be > 0, got {mass}")
+    mass = line_mass_kg(model)
     qw = (config.process_noise_kN * FORCE_SCALE) ** 2 / mass  # (modal force)^2 per mode
     Qw = qw * np.eye(nm)
     Rv = config.measurement_noise_ue**2 * np.eye(Cys.shape[0])

@@ -14,6 +14,11 @@ Modes (report section 2.3):
 * ``semiactive``: LQG primary (:mod:`rths_controller.lqg`) -> desired forces, then the
   over-driven/back-driven clipped-optimal secondary (:mod:`rths_controller.clipped`).
 
+``step`` also takes an optional ``i_prev``: the measured coil currents of step ``k-1``
+(``DamperMeasurement.current``, zeros at ``k = 0``), used by the clipped-optimal *hold*; the
+off-line loop passes it, and the ROS controller node should pass it too (it subscribes to the
+damper measurement anyway) to reproduce the loop.
+
 Everything is deterministic (no random numbers, no clocks): the same inputs give bit-identical
 commands, which the lockstep ROS graph relies on.  After each step, ``last_desired`` (N) and
 ``last_action`` (+1/0/-1, see :mod:`rths_controller.clipped`) are kept for logging.
@@ -58,7 +63,8 @@ class Controller:
             raise ValueError(f"controller: expected {self.n_dampers} damper forces, got {f.shape[0]}")
         return f
 
-    def step(self, k: int, strains, f_prev) -> np.ndarray:  # pragma: no cover - abstract
+    def step(self, k: int, strains, f_prev, i_prev=None) -> np.ndarray:  # pragma: no cover
+        """Currents (A) of step k; ``i_prev`` (optional): measured coil currents of step k-1."""
         raise NotImplementedError
 
 
@@ -66,7 +72,7 @@ class Uncontrolled(Controller):
     mode = "uncontrolled"
     connected = False
 
-    def step(self, k, strains, f_prev):
+    def step(self, k, strains, f_prev, i_prev=None):
         self._check(k, f_prev)
         return np.zeros(self.n_dampers)
 
@@ -79,7 +85,7 @@ class Passive(Controller):
         super().__init__(config, n_dampers, dt)
         self.current_A = float(current_A)
 
-    def step(self, k, strains, f_prev):
+    def step(self, k, strains, f_prev, i_prev=None):
         self._check(k, f_prev)
         return np.full(self.n_dampers, self.current_A)
 
@@ -98,10 +104,10 @@ class Semiactive(Controller):
         self.primary.reset()
         self.secondary.reset()
 
-    def step(self, k, strains, f_prev):
+    def step(self, k, strains, f_prev, i_prev=None):
         f = self._check(k, f_prev)
         f_des = self.primary.desired(k, strains, f)
-        currents = self.secondary.command(f_des, f)
+        currents = self.secondary.command(f_des, f, i_prev)
         self.last_desired = f_des
         self.last_action = self.secondary.last_action
         return currents
