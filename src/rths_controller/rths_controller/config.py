@@ -99,12 +99,12 @@ class ControllerConfig:
     """
 
     mode: str = "semiactive"
-    design_modes: int = 4
+    design_modes: int = 3
     output_weighting: str = "sum"
     strain_weight: float = 1.0
     force_weight: float = 1e-4
-    process_noise_kN: float = 100.0
-    measurement_noise_ue: float = 0.1
+    process_noise_kN: float = 10.0
+    measurement_noise_ue: float = 1.0
     max_current_A: float = 7.5
     backdrive_current_A: float = 0.0
     hold_current_max_A: float = 2.5
