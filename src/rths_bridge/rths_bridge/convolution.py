@@ -1,0 +1,111 @@
+"""The convolution-integral engine (report section 3.1, eq. 20; ARCHITECTURE step 2).
+
+    y[k] = y_t[k] + sum_{m=1}^{n_taps-1} H[m] f[k-m]
+
+with ``f[k-m] = 0`` for ``k - m < 0``.  Only forces up to ``k-1`` enter (causal, as in the report).
+
+Per step (:meth:`ConvolutionEngine.step`): the new force ``f[k-1]`` is written twice into a
+doubled ring buffer, so the window ``[f[k-1], f[k-2], ..., f[k-n_taps+1]]`` is always one
+contiguous slice; ``y[k]`` is then one matrix-vector product of the flattened kernels with that
+slice, written into a preallocated buffer: no allocation, no history growth, cost
+``n_out * n_in * (n_taps-1)`` multiply-adds whatever the size of the bridge model.
+
+:meth:`ConvolutionEngine.batch` gives the same outputs for a whole force history at once (FFT
+convolution) for off-line use.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import fft as _fft
+
+from rths_bridge.artifact import Artifact
+
+
+class ConvolutionEngine:
+    """Step-by-step and batch evaluation of the convolution integral on selected outputs."""
+
+    def __init__(self, artifact: Artifact, outputs=None):
+        names = tuple(artifact.output_names if outputs is None else outputs)
+        idx = artifact.output_index(names)
+        self.artifact = artifact
+        self.output_names: tuple[str, ...] = names
+        self.input_names: tuple[str, ...] = artifact.input_names
+        self.dt = artifact.dt
+        self.n_in = len(self.input_names)
+        self.n_out = len(names)
+        H = artifact.kernels[1:, idx, :]  # lags 1..n_taps-1: (N, n_out, n_in)
+        self.n_lags = int(H.shape[0])
+        # W[:, m*n_in + j] = H[m+1][:, j]: matches the flattened window [f[k-1], f[k-2], ...]
+        self._W = np.ascontiguousarray(H.transpose(1, 0, 2).reshape(self.n_out, self.n_lags * self.n_in))
+        self._H = H
+        self._y_truck = np.ascontiguousarray(artifact.y_truck[:, idx])
+        self.n_steps = int(self._y_truck.shape[0])
+        self._buf = np.zeros((2 * self.n_lags, self.n_in))
+        self._y = np.zeros(self.n_out)
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to rest: no past forces, next step k = 0."""
+        self._buf[:] = 0.0
+        self._pos = self.n_lags  # window = buf[pos : pos + n_lags]
+        self._k = 0
+
+    @property
+    def next_k(self) -> int:
+        return self._k
+
+    def step(self, k: int, f_prev) -> np.ndarray:
+        """y[k] from f_prev = f[k-1] (ignored for k = 0).  Steps must come in order k = 0, 1, ...
+
+        Returns an internal buffer, overwritten by the next call: copy it to keep it.
+        """
+        if k != self._k:
+            raise ValueError(f"step: expected k = {self._k}, got {k} (call reset() to start again)")
+        if k >= self.n_steps:
+            raise ValueError(f"step: k = {k} is beyond the precomputed truck response ({self.n_steps} steps)")
+        buf = self._buf
+        if k > 0 and self.n_lags > 0:
+            p = self._pos - 1
+            if p < 0:
+                p = self.n_lags - 1
+            buf[p] = f_prev
+            buf[p + self.n_lags] = f_prev
+            self._pos = p
+        y = self._y
+        if self.n_lags > 0 and self.n_in > 0:
+            np.dot(self._W, buf[self._pos : self._pos + self.n_lags].reshape(-1), out=y)
+            y += self._y_truck[k]
+        else:
+            y[:] = self._y_truck[k]
+        self._k = k + 1
+        return y
+
+    def batch(self, f) -> np.ndarray:
+        """y (n, n_out) for a force history f (n, n_in), f[k] = force of step k, by FFT.
+
+        Equals calling :meth:`step` for k = 0..n-1 with f_prev = f[k-1], to round-off.
+        """
+        f = np.asarray(f, dtype=float)
+        if f.ndim != 2 or f.shape[1] != self.n_in:
+            raise ValueError(f"batch: f must be (n_steps, {self.n_in}), got {f.shape}")
+        n = f.shape[0]
+        if n > self.n_steps:
+            raise ValueError(f"batch: {n} steps, the truck response has {self.n_steps}")
+        if not np.all(np.isfinite(f)):
+            raise ValueError("batch: f contains NaN or infinite values")
+        y = self._y_truck[:n].copy()
+        if n < 2 or self.n_lags == 0 or self.n_in == 0:
+            return y
+        L = min(self.n_lags, n - 1)  # lags beyond n-1 never act within the history
+        nfft = _fft.next_fast_len(n + L, real=True)
+        # y[k] += sum_{m=1}^{L} H[m] f[k-m]  ==  (H[1:] * f) full convolution shifted by one
+        F = _fft.rfft(f, n=nfft, axis=0)  # (nf, n_in)
+        chunk = max(1, int(2e7 // (nfft * max(1, self.n_in))))
+        for o0 in range(0, self.n_out, chunk):
+            o1 = min(self.n_out, o0 + chunk)
+            Hf = _fft.rfft(self._H[:L, o0:o1, :], n=nfft, axis=0)  # (nf, no, n_in)
+            Y = np.einsum("foj,fj->fo", Hf, F)
+            conv = _fft.irfft(Y, n=nfft, axis=0)  # conv[i] = sum_m H[m+1] f[i-m]
+            y[1:, o0:o1] += conv[: n - 1]
+        return y
