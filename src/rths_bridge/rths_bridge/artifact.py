@@ -189,8 +189,11 @@ def build_artifact(
     say(
         f"kernels: {tk.kernels.shape[0]} taps x {model.n_outputs} outputs x {model.n_inputs} inputs, "
         f"truncation error {tk.relative_error:.3g} (tolerance {tolerance:g}"
-        f"{'' if tk.tolerance_met else ', not met within the run length'}) ({time.perf_counter() - t0:.2f} s)"
+        f"{'' if tk.tolerance_met else '; not reached within the run length'}) ({time.perf_counter() - t0:.2f} s)"
     )
+    covers = tk.kernels.shape[0] >= excitation.n_steps
+    if covers:
+        say("kernels span the whole run: their truncation has no effect on this run's outputs")
     online = list(online_outputs) if online_outputs is not None else list(model.meta.get("online_outputs", model.output_names))
     meta = {
         "format_version": FORMAT_VERSION,
@@ -202,6 +205,7 @@ def build_artifact(
         "tolerance_met": bool(tk.tolerance_met),
         "truncation_bound_per_output": (tk.tail_bound.max(axis=1) if model.n_inputs else np.zeros(model.n_outputs)).tolist(),
         "n_taps": int(tk.kernels.shape[0]),
+        "kernels_cover_run": bool(covers),
         "input_names": list(model.input_names),
         "output_names": list(model.output_names),
         "output_units": list(model.output_units),

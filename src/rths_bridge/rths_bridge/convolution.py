@@ -109,3 +109,33 @@ class ConvolutionEngine:
             conv = _fft.irfft(Y, n=nfft, axis=0)  # conv[i] = sum_m H[m+1] f[i-m]
             y[1:, o0:o1] += conv[: n - 1]
         return y
+
+
+class InterfaceMap:
+    """The interface command of ARCHITECTURE step 2 from the engine's outputs.
+
+    Damper j's commanded displacement is the bridge-point elongation along its axis less the
+    brace elongation ``f_j[k-1] / k_brace_j``; the commanded velocity is the elongation rate less
+    the brace elongation rate, taken as the backward difference ``(f_j[k-1] - f_j[k-2]) /
+    (k_brace_j dt)``.  ``k_brace = inf`` (or None) means a rigid brace.  No allocation per call.
+    """
+
+    def __init__(self, output_names, k_brace, dt: float):
+        names = list(output_names)
+        n = len(k_brace)
+        self.n_dampers = n
+        self.i_disp = np.array([names.index(f"damper{j}.elongation") for j in range(n)], dtype=int)
+        self.i_vel = np.array([names.index(f"damper{j}.elongation_rate") for j in range(n)], dtype=int)
+        kb = np.array([np.inf if k is None else float(k) for k in k_brace])
+        self.inv_k = np.where(np.isfinite(kb), 1.0 / kb, 0.0)
+        self.dt = float(dt)
+        self.disp = np.zeros(n)
+        self.vel = np.zeros(n)
+
+    def compute(self, y, f_prev, f_prev2):
+        """(displacement_cmd, velocity_cmd), each (n_dampers,), internal buffers."""
+        np.take(y, self.i_disp, out=self.disp)
+        np.take(y, self.i_vel, out=self.vel)
+        self.disp -= self.inv_k * f_prev
+        self.vel -= self.inv_k * (f_prev - f_prev2) / self.dt
+        return self.disp, self.vel
