@@ -14,6 +14,7 @@
   <exec_depend>rths_bridge</exec_depend>
   <exec_depend>rths_damper</exec_depend>
   <exec_depend>rths_controller</exec_depend>
+  <exec_depend>rths_common</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>

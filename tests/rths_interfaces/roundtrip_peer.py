@@ -14,7 +14,7 @@ import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 
-from rths_system.sandbox import require_sandbox
+from rths_common.sandbox import require_sandbox
 import rths_interfaces.msg as M
 
 NAMES = ["InterfaceCommand", "DamperMeasurement", "DamperCommand", "SensorOutputs", "TruckResponse", "StepHeartbeat"]

@@ -6,7 +6,7 @@ import sys
 import numpy as np
 import pytest
 
-from rths_system.msgtypes import MESSAGES, rths_typestore, type_name
+from rths_common.msgtypes import MESSAGES, rths_typestore, type_name
 
 
 def _fill(store, name, i):

@@ -5,8 +5,8 @@ import sys
 
 import pytest
 
-from rths_system import sandbox
-from rths_system.msgtypes import MESSAGES
+from rths_common import sandbox
+from rths_common.msgtypes import MESSAGES
 
 pytestmark = pytest.mark.ros
 PEER = pathlib.Path(__file__).with_name("roundtrip_peer.py")

@@ -3,6 +3,7 @@
 uint8 STATE_RUNNING = 0
 uint8 STATE_DONE = 1         # the node finished its last step and is stopping
 uint8 STATE_FAULT = 2        # the node detected a fault (e.g. missing measurements) and is stopping
+uint8 STATE_READY = 3        # the node is up, its publishers and subscriptions are matched: waiting for step 0
 std_msgs/Header header
 uint64 k                     # last step index this node completed
 string node                  # node name

@@ -14,7 +14,7 @@ namespaces (``unshare --net --mount``, root needed) where
 All processes of one graph run share one sandbox (one namespace) so that they can talk to each
 other: the launcher starts *itself* inside the sandbox and spawns the nodes from there.
 
-Command line: ``python -m rths_system.sandbox [--domain-id N] [--] CMD [ARG...]``.
+Command line: ``python -m rths_common.sandbox [--domain-id N] [--] CMD [ARG...]``.
 """
 
 from __future__ import annotations
@@ -87,7 +87,7 @@ def require_sandbox(what: str = "this node") -> None:
         ifaces = ", ".join(interfaces())
         raise SandboxError(
             f"{what} refuses to start a DDS participant outside the rths loopback sandbox "
-            f"(interfaces here: {ifaces}). Start it through `python -m rths_system.sandbox -- ...` "
+            f"(interfaces here: {ifaces}). Start it through `python -m rths_common.sandbox -- ...` "
             "or `./rths run`; on a lab machine where DDS may use the network, set "
             "RTHS_ALLOW_UNCONFINED=1 deliberately."
         )
@@ -117,7 +117,7 @@ def reexec_in_sandbox(argv: list[str] | None = None, domain_id: int | None = Non
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m rths_system.sandbox", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m rths_common.sandbox", description=__doc__.split("\n\n")[0])
     p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID (default: random 1-101)")
     p.add_argument("cmd", nargs=argparse.REMAINDER, help="command and arguments")
     a = p.parse_args(argv)

@@ -19,7 +19,7 @@ import textwrap
 
 import pytest
 
-from rths_system import sandbox
+from rths_common import sandbox
 
 pytestmark = pytest.mark.ros
 
@@ -27,7 +27,7 @@ TALKER = textwrap.dedent(
     """
     import time, rclpy
     from std_msgs.msg import String
-    from rths_system.sandbox import require_sandbox
+    from rths_common.sandbox import require_sandbox
     require_sandbox("talker")
     rclpy.init()
     node = rclpy.create_node("leak_probe")
@@ -83,7 +83,7 @@ def test_sandboxed_participant_sends_nothing_on_the_uplink(talker):
     env = dict(os.environ)
     for var in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "RTHS_SANDBOX", "RTHS_ALLOW_UNCONFINED"):
         env.pop(var, None)
-    cmd = [sys.executable, "-m", "rths_system.sandbox", "--", sys.executable, talker]
+    cmd = [sys.executable, "-m", "rths_common.sandbox", "--", sys.executable, talker]
     assert _uplink_packets(cmd, env) == 0
 
 
@@ -96,7 +96,7 @@ def test_control_unconfined_participant_is_seen_on_the_uplink(talker):
 
 
 def test_nodes_refuse_to_start_outside_the_sandbox():
-    code = "from rths_system.sandbox import require_sandbox; require_sandbox('x')"
+    code = "from rths_common.sandbox import require_sandbox; require_sandbox('x')"
     env = {k: v for k, v in os.environ.items() if k not in ("RTHS_SANDBOX", "RTHS_ALLOW_UNCONFINED")}
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert proc.returncode != 0 and "refuses to start a DDS participant" in proc.stderr
@@ -104,7 +104,7 @@ def test_nodes_refuse_to_start_outside_the_sandbox():
 
 def test_sandbox_has_only_loopback_and_sets_discovery_range():
     code = (
-        "import os, json; from rths_system.sandbox import interfaces, in_sandbox;"
+        "import os, json; from rths_common.sandbox import interfaces, in_sandbox;"
         "print(json.dumps([interfaces(), in_sandbox(), os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'],"
         " os.environ['ROS_DOMAIN_ID'], open('/proc/mounts').read().count(' /dev/shm tmpfs')]))"
     )
