@@ -30,7 +30,7 @@ from typing import Any, Mapping
 
 DAMPER_MODELS = ("table1",)
 M0_UNITS = ("kN*s^2/mm", "kg")
-DAMPER_SCHEMES = ("ros2", "sdirk2", "backward-euler", "rk4", "forward-euler")
+DAMPER_SCHEMES = ("ros2", "backward-euler", "rk4", "forward-euler")
 ACTUATOR_MODELS = ("servo", "ideal")
 COMPENSATIONS = ("inverse", "velocity", "none")
 INTERLOCK_SCOPES = ("all", "damper")
@@ -138,7 +138,7 @@ class AmplifierConfig:
     current_limit_A: float = 7.5
     loop_gain_V_per_A: float = 40.0
     feedforward_resistance_ohm: float = 4.8
-    substeps: int = 4
+    substeps: int = 2
 
     @property
     def voltage_limit_V(self) -> float:
@@ -228,8 +228,8 @@ class DamperConfig:
       current_min_A, current_max_A: fitted current range, 0-2.5 A (errata 3); the polynomials see
         the coil's actual |current| clipped to it.
       scheme: integrator of eq. (10) inside each outer step: ``ros2`` (default; 2-stage
-        L-stable Rosenbrock, linearly implicit), ``sdirk2`` (2-stage L-stable SDIRK with Newton),
-        ``backward-euler``, and the explicit ``rk4`` / ``forward-euler`` kept only to show
+        L-stable Rosenbrock ROS2, linearly implicit, second order), ``backward-euler`` (Newton,
+        first order), and the explicit ``rk4`` / ``forward-euler`` kept only to show
         errata 4.
       substeps: integration sub-steps per outer step (>= 1).
     """
@@ -239,7 +239,7 @@ class DamperConfig:
     current_min_A: float = 0.0
     current_max_A: float = 2.5
     scheme: str = "ros2"
-    substeps: int = 8
+    substeps: int = 2
 
     def validate(self, where: str = "plant.damper") -> None:
         _as_str(f"{where}.model", self.model, DAMPER_MODELS)

@@ -1,0 +1,266 @@
+"""Hyperbolic-tangent model of the 200 kN MR damper: report eq. (10) with Table 1, in SI.
+
+Model (docs/damper.md, "Force equation").  An internal mass m0 (state x0, x0dot) is tied to the
+damper rod motion x (elongation, m) through a spring k1 and dashpot c1, and to the housing through
+a spring k0 (accumulator), a dashpot c0 and a smooth Coulomb element f0 tanh(x0dot / Vref)::
+
+    m0 x0ddot = k1 (x - x0) + c1 (xdot - x0dot) - k0 x0 - c0 x0dot - f0 tanh(x0dot / Vref)
+
+which is eq. (10) row by row.  The rod force, i.e. the load-cell force with tension positive, is
+the force carried by the (k1, c1) element::
+
+    f = k1 (x - x0) + c1 (xdot - x0dot)
+      = m0 x0ddot + k0 x0 + c0 x0dot + f0 tanh(x0dot / Vref)
+
+(elongating the damper, xdot > 0, gives tension f > 0: the damper resists the motion, and
+``oint f dx > 0`` is the energy it dissipates).
+
+Units (errata 1).  Table 1 is in kN, mm, s.  The conversions, applied once in
+:data:`TABLE1` below:
+
+    1 kN/mm      = 1e3 N / 1e-3 m     = 1e6 N/m         (k0, k1)
+    1 kN*s/mm    = 1e6 N*s/m                            (c0, c1)
+    1 kN*s^2/mm  = 1e6 N*s^2/m = 1e6 kg                 (m0, read as kN*s^2/mm; see below)
+    1 kN         = 1e3 N                                (f0)
+    1 mm/s       = 1e-3 m/s                             (Vref)
+
+Table 1 labels m0 "kg", but eq. (10) divides forces in kN by m0 and yields accelerations in
+mm/s^2 only if m0 is in kN*s^2/mm.  Read as kg the internal mode sqrt(k1/m0) would sit near
+17.7 kHz (1.1e5 rad/s), far beyond what 1024 Hz data can identify; read as kN*s^2/mm it is
+m0 = 4850 kg at 0 A and the mode is a heavily damped ~16 Hz one.  ``m0_unit="kg"`` is kept as an
+option for comparison only.
+
+Current (errata 3).  The polynomials are evaluated at the coil's actual |current| clipped to the
+fitted range [current_min_A, current_max_A] = [0, 2.5] A; never at the amplifier command.
+
+Integration (errata 4).  With |tanh'| = 1 near x0dot = 0 the term f0 / (Vref m0) makes eq. (10)
+stiff: eigenvalue times the 1/1024 s step ~2 at 0 A and ~9 at 2.5 A.  The default scheme is the
+two-stage L-stable Rosenbrock method ROS2 (Verwer et al. 1999, gamma = 1 + 1/sqrt(2)) with the
+exact 2x2 Jacobian solved in closed form, over ``substeps`` sub-steps of each outer step; the rod
+motion inside a step is the cubic Hermite interpolant of the actuator's (x, xdot) at the step's
+ends.  Explicit ``rk4`` and ``forward-euler`` are kept to reproduce errata 4 in tests.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rths_damper.config import DamperConfig
+
+# Table 1, verbatim: name -> (coefficients of i^4, i^3, i^2, i^1, i^0; printed multiplier;
+# report unit; SI factor of the report unit).  The SI polynomial is coeffs * multiplier * factor.
+TABLE1: dict[str, tuple[tuple[float, ...], float, str, float]] = {
+    "k0": ((0.10, -1.00, 1.30, 2.30, 6.20), 1e-4, "kN/mm", 1e6),
+    "k1": ((-0.24, 2.38, -8.07, 11.06, 60.0), 1.0, "kN/mm", 1e6),
+    "c0": ((-0.98, 9.33, -29.96, 35.80, 12.64), 1e-2, "kN*s/mm", 1e6),
+    "c1": ((0.62, -6.73, 26.69, -46.06, 35.67), 1e-2, "kN*s/mm", 1e6),
+    "m0": ((0.16, -1.62, 5.48, -7.05, 4.85), 1e-3, "kN*s^2/mm", 1e6),
+    "f0": ((2.24, -15.12, 4.12, 139.34, 7.5), 1.0, "kN", 1e3),
+    "Vref": ((-0.11, 1.23, -5.57, 11.79, 0.76), 1.0, "mm/s", 1e-3),
+}
+PARAM_NAMES = ("k0", "k1", "c0", "c1", "m0", "f0", "Vref")
+SI_UNITS = {"k0": "N/m", "k1": "N/m", "c0": "N*s/m", "c1": "N*s/m", "m0": "kg", "f0": "N",
+            "Vref": "m/s"}
+
+
+def si_coefficients(m0_unit: str = "kN*s^2/mm") -> np.ndarray:
+    """(7, 5) array: SI polynomial coefficients (rows PARAM_NAMES; columns i^0..i^4)."""
+    rows = []
+    for name in PARAM_NAMES:
+        coeffs, mult, _unit, factor = TABLE1[name]
+        if name == "m0" and m0_unit == "kg":
+            factor = 1.0  # literal Table 1 label (comparison only, see module docstring)
+        rows.append([c * mult * factor for c in reversed(coeffs)])
+    return np.array(rows, dtype=float)
+
+
+@dataclass(frozen=True)
+class TanhParameters:
+    """Eq. (10) parameters in SI, arrays over dampers j."""
+
+    k0: np.ndarray
+    k1: np.ndarray
+    c0: np.ndarray
+    c1: np.ndarray
+    m0: np.ndarray
+    f0: np.ndarray
+    Vref: np.ndarray
+
+
+def table1_parameters(current_A, config: DamperConfig | None = None) -> TanhParameters:
+    """Table 1 in SI at the coil current(s) ``current_A`` (|i| clipped to the fitted range)."""
+    config = config or DamperConfig()
+    i = np.clip(np.abs(np.asarray(current_A, dtype=float)), config.current_min_A,
+                config.current_max_A)
+    P = si_coefficients(config.m0_unit)
+    powers = i[..., None] ** np.arange(5)
+    vals = powers @ P.T
+    return TanhParameters(*(vals[..., r] for r in range(7)))
+
+
+def _hermite_weights(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cubic Hermite basis (h00, h10, h01, h11) and its first and second derivatives at s."""
+    s2, s3 = s * s, s * s * s
+    w = np.stack([2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, -2 * s3 + 3 * s2, s3 - s2], axis=1)
+    dw = np.stack([6 * s2 - 6 * s, 3 * s2 - 4 * s + 1, -6 * s2 + 6 * s, 3 * s2 - 2 * s], axis=1)
+    ddw = np.stack([12 * s - 6, 6 * s - 4, -12 * s + 6, 6 * s - 2], axis=1)
+    return w, dw, ddw
+
+
+class TanhDamper:
+    """State and integrator of eq. (10) for ``n_dampers`` dampers, advanced one outer step at a time.
+
+    ``advance(xa, va, xb, vb, current_A)`` integrates from the rod motion (x, xdot) = (xa, va) at
+    the start of the step to (xb, vb) at its end (cubic Hermite in between), with the parameters of
+    ``current_A`` (held over the step), and returns the rod force at the end of the step (N).
+    """
+
+    _GAMMA = 1.0 + 1.0 / math.sqrt(2.0)  # ROS2
+
+    def __init__(self, n_dampers: int, dt: float, config: DamperConfig | None = None):
+        if n_dampers < 1:
+            raise ValueError(f"n_dampers: must be >= 1, got {n_dampers}")
+        if not dt > 0:
+            raise ValueError(f"dt: must be > 0, got {dt}")
+        self.config = config or DamperConfig()
+        self.n = int(n_dampers)
+        self.dt = float(dt)
+        ns = self.config.substeps
+        self.h = self.dt / ns
+        # motion at 2*ns+1 equally spaced points of the step (even ones are the sub-step nodes)
+        w, dw, ddw = _hermite_weights(np.linspace(0.0, 1.0, 2 * ns + 1))
+        scale = np.array([1.0, self.dt, 1.0, self.dt])
+        self._Wx = w * scale
+        self._Wv = dw * scale / self.dt
+        self._Wa = ddw * scale / self.dt**2
+        self._motion = np.zeros((4, self.n))
+        self._coef = si_coefficients(self.config.m0_unit).T.copy()  # (5, 7)
+        self._pow = np.arange(5)
+        self.x0 = np.zeros(self.n)
+        self.v0 = np.zeros(self.n)
+        self.force = np.zeros(self.n)
+
+    def reset(self, x=None, current_A=None) -> None:
+        """Rest at rod position ``x`` (default 0): x0 at its static equilibrium, x0dot = 0."""
+        self.v0[:] = 0.0
+        if x is None:
+            self.x0[:] = 0.0
+            self.force[:] = 0.0
+            return
+        p = self.parameters(np.zeros(self.n) if current_A is None else current_A)
+        x = np.broadcast_to(np.asarray(x, float), (self.n,))
+        self.x0[:] = p.k1 * x / (p.k0 + p.k1)
+        self.force[:] = p.k1 * (x - self.x0)
+
+    def parameters(self, current_A) -> TanhParameters:
+        return table1_parameters(np.broadcast_to(np.asarray(current_A, float), (self.n,)),
+                                 self.config)
+
+    def _param_rows(self, current_A: np.ndarray) -> np.ndarray:
+        cfg = self.config
+        i = np.clip(np.abs(current_A), cfg.current_min_A, cfg.current_max_A)
+        return (i[:, None] ** self._pow) @ self._coef  # (n, 7)
+
+    def advance(self, xa, va, xb, vb, current_A) -> np.ndarray:
+        """Integrate one outer step; return the rod force at its end (N, tension positive)."""
+        M = self._motion
+        M[0], M[1], M[2], M[3] = xa, va, xb, vb
+        X = self._Wx @ M  # (2ns+1, n)
+        V = self._Wv @ M
+        p = self._param_rows(np.asarray(current_A, dtype=float))
+        k0, k1, c0, c1, m0, f0, vr = p.T
+        inv_m = 1.0 / m0
+        a = (k0 + k1) * inv_m  # stiffness / m0
+        b = (c0 + c1) * inv_m  # damping / m0
+        q = f0 * inv_m  # tanh amplitude / m0
+        ivr = 1.0 / vr
+        U = (k1 * X + c1 * V) * inv_m  # forcing / m0 at the 2ns+1 points
+        scheme = self.config.scheme
+        ns = self.config.substeps
+        h = self.h
+        x0, v0 = self.x0, self.v0
+        if scheme == "ros2":
+            Ut = (k1 * V + c1 * (self._Wa @ M)) * inv_m  # d(forcing)/dt / m0
+            g = self._GAMMA * h
+            for m in range(ns):
+                th = np.tanh(v0 * ivr)
+                bj = b + q * ivr * (1.0 - th * th)  # -dF_v/dv0
+                det = 1.0 + g * bj + g * g * a
+                e = 1.0 + g * bj
+                ft = g * Ut[2 * m]
+                rv = U[2 * m] - a * x0 - b * v0 - q * th + ft
+                kx = (e * v0 + g * rv) / det
+                kv = (rv - g * a * v0) / det
+                xs = x0 + h * kx
+                vs = v0 + h * kv
+                rx = vs - 2.0 * kx
+                rv = U[2 * m + 2] - a * xs - b * vs - q * np.tanh(vs * ivr) - 2.0 * kv - ft
+                kx2 = (e * rx + g * rv) / det
+                kv2 = (rv - g * a * rx) / det
+                x0 = x0 + h * (1.5 * kx + 0.5 * kx2)
+                v0 = v0 + h * (1.5 * kv + 0.5 * kv2)
+        elif scheme == "backward-euler":
+            for m in range(ns):
+                u = U[2 * m + 2]
+                v = v0.copy()
+                c_lin = 1.0 + h * (a * h + b)
+                for _ in range(8):  # Newton on the scalar residual (monotone in v)
+                    th = np.tanh(v * ivr)
+                    r = v - v0 - h * (u - a * (x0 + h * v) - b * v - q * th)
+                    v = v - r / (c_lin + h * q * ivr * (1.0 - th * th))
+                x0 = x0 + h * v
+                v0 = v
+        elif scheme == "rk4":
+            def acc(j, x, v):
+                return U[j] - a * x - b * v - q * np.tanh(v * ivr)
+
+            for m in range(ns):
+                j0, j1, j2 = 2 * m, 2 * m + 1, 2 * m + 2
+                ax1, av1 = v0, acc(j0, x0, v0)
+                ax2, av2 = v0 + 0.5 * h * av1, acc(j1, x0 + 0.5 * h * ax1, v0 + 0.5 * h * av1)
+                ax3, av3 = v0 + 0.5 * h * av2, acc(j1, x0 + 0.5 * h * ax2, v0 + 0.5 * h * av2)
+                ax4, av4 = v0 + h * av3, acc(j2, x0 + h * ax3, v0 + h * av3)
+                x0 = x0 + h / 6.0 * (ax1 + 2 * ax2 + 2 * ax3 + ax4)
+                v0 = v0 + h / 6.0 * (av1 + 2 * av2 + 2 * av3 + av4)
+        elif scheme == "forward-euler":
+            for m in range(ns):
+                acc = U[2 * m] - a * x0 - b * v0 - q * np.tanh(v0 * ivr)
+                x0, v0 = x0 + h * v0, v0 + h * acc
+        else:  # pragma: no cover - validated by DamperConfig
+            raise ValueError(f"plant.damper.scheme: unknown {scheme!r}")
+        self.x0[:] = x0
+        self.v0[:] = v0
+        np.multiply(k1, X[-1] - x0, out=self.force)
+        self.force += c1 * (V[-1] - v0)
+        return self.force
+
+
+def damper_force_from_motion(x, xdot, current_A, dt: float, config: DamperConfig | None = None,
+                             ) -> np.ndarray:
+    """Stand-alone characterisation: damper force (N) along a sampled rod motion.
+
+    ``x``, ``xdot``: (n_steps,) or (n_steps, n) rod elongation (m) and rate (m/s) at t_k = k dt;
+    ``current_A``: scalar, (n_steps,) or (n_steps, n) coil current (A) held over each step (the
+    value at step k is used on [t_{k-1}, t_k]).  The damper starts at rest at x[0].  Returns
+    forces of the same shape as ``x`` (force[0] is the static force at x[0]).
+    """
+    x = np.asarray(x, dtype=float)
+    xdot = np.asarray(xdot, dtype=float)
+    if x.shape != xdot.shape:
+        raise ValueError(f"xdot: shape {xdot.shape} differs from x {x.shape}")
+    squeeze = x.ndim == 1
+    X = x[:, None] if squeeze else x
+    Xd = xdot[:, None] if squeeze else xdot
+    n_steps, n = X.shape
+    cur = np.broadcast_to(np.asarray(current_A, float).reshape(
+        (-1, 1) if np.ndim(current_A) == 1 and squeeze else np.shape(current_A)), (n_steps, n))
+    d = TanhDamper(n, dt, config)
+    d.reset(X[0], cur[0])
+    out = np.empty((n_steps, n))
+    out[0] = d.force
+    for k in range(1, n_steps):
+        out[k] = d.advance(X[k - 1], Xd[k - 1], X[k], Xd[k], cur[k])
+    return out[:, 0] if squeeze else out

@@ -1,0 +1,250 @@
+"""The simulated physical substructure: actuators + amplifiers + coils + MR dampers.
+
+``Plant(config, n_dampers, dt)`` is stepped once per step ``k`` (docs/ARCHITECTURE.md)::
+
+    m = plant.step(k, displacement_cmd, velocity_cmd, current_cmd=None, voltage_cmd=None)
+    m.force         # N, load-cell force of damper j, tension positive   (this is f[k])
+    m.displacement  # m, measured actuator position (damper elongation)
+    m.current       # A, coil current
+    m.status        # PlantStatus: per-damper codes (DamperMeasurement.STATUS_*) and flags
+
+Order inside one step (advancing t_k -> t_k + dt):
+
+1. commands checked: non-finite values are rejected (REJECTED: safe state), the displacement
+   command against the stroke, the velocity command and the command's step-to-step rate against
+   the velocity limit (INTERLOCK);
+2. the amplifier target: ``current_cmd`` (A) or ``voltage_cmd`` (V input signal); with neither,
+   the previous target is held (a DAQ output holds its value); both at once is an error;
+3. the actuator follows the compensated displacement command (or holds, when tripped);
+4. the coil current follows the amplifier (or discharges through the TVS, when tripped);
+5. the damper model integrates over the step with the actuator motion and the mean coil current
+   of the step; the force is checked against the force limit (INTERLOCK from this step on).
+
+Trips latch until :meth:`Plant.reset`.  A tripped damper holds its position and its amplifier is
+disabled (current to 0 A); with ``limits.interlock_scope = "all"`` (default) a trip of any damper
+puts every damper in that state.  :meth:`Plant.safe_state` does the same on request.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rths_damper.actuator import ServoActuator
+from rths_damper.amplifier import AmplifierCoil
+from rths_damper.config import PlantConfig
+from rths_damper.mr_damper import TanhDamper
+
+# Per-damper status codes, equal to rths_interfaces/DamperMeasurement STATUS_*.
+STATUS_OK = 0
+STATUS_INTERLOCK = 1
+STATUS_REJECTED = 2
+
+# Per-damper flags (bit mask).  Latching trips:
+TRIP_STROKE = 1 << 0  # |displacement command| (or compensated command) > stroke limit
+TRIP_VELOCITY = 1 << 1  # |velocity command| or |x_d[k] - x_d[k-1]| / dt > velocity limit
+TRIP_FORCE = 1 << 2  # |measured force| > force limit
+TRIP_NONFINITE = 1 << 3  # NaN or infinite command rejected
+TRIP_REQUESTED = 1 << 4  # safe_state() called
+TRIP_OTHER = 1 << 5  # another damper tripped (interlock_scope "all")
+# Non-latching notes of this step:
+NOTE_CLIPPED = 1 << 8  # amplifier command outside its range, clipped
+NOTE_SEQUENCE = 1 << 9  # k was not the expected next step index
+TRIP_MASK = 0xFF
+FLAG_NAMES = {
+    TRIP_STROKE: "stroke", TRIP_VELOCITY: "velocity", TRIP_FORCE: "force",
+    TRIP_NONFINITE: "nonfinite_command", TRIP_REQUESTED: "safe_state_requested",
+    TRIP_OTHER: "other_damper_tripped", NOTE_CLIPPED: "command_clipped",
+    NOTE_SEQUENCE: "step_sequence",
+}
+
+
+def flag_names(flags: int) -> list[str]:
+    """Names of the bits set in one damper's ``flags``."""
+    return [name for bit, name in FLAG_NAMES.items() if flags & bit]
+
+
+@dataclass(frozen=True)
+class PlantStatus:
+    """Status of one step: ``codes`` (uint8, per damper, STATUS_*), ``flags`` (uint32, per
+    damper, TRIP_* | NOTE_*), ``tripped`` (any latched trip) and ``messages`` (latched trip
+    reasons, oldest first, human readable)."""
+
+    codes: np.ndarray
+    flags: np.ndarray
+    tripped: bool
+    messages: tuple[str, ...]
+
+    @property
+    def ok(self) -> bool:
+        return not self.tripped
+
+
+@dataclass(frozen=True)
+class PlantMeasurement:
+    force: np.ndarray  # N, per damper, tension positive
+    displacement: np.ndarray  # m, measured actuator position
+    current: np.ndarray  # A, coil current
+    status: PlantStatus
+
+
+class Plant:
+    """Vectorised plant of ``n_dampers`` actuator + damper channels, stepped by ``dt``."""
+
+    def __init__(self, config: PlantConfig | None = None, n_dampers: int = 1,
+                 dt: float = 1.0 / 1024.0):
+        if int(n_dampers) != n_dampers or n_dampers < 1:
+            raise ValueError(f"n_dampers: must be an integer >= 1, got {n_dampers!r}")
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt: must be > 0, got {dt!r}")
+        self.config = config if config is not None else PlantConfig()
+        self.n = int(n_dampers)
+        self.dt = float(dt)
+        self.actuator = ServoActuator(self.n, self.dt, self.config.actuator)
+        self.coil = AmplifierCoil(self.n, self.dt, self.config.amplifier, self.config.coil)
+        self.damper = TanhDamper(self.n, self.dt, self.config.damper)
+        self._lim = self.config.limits
+        self._all = self._lim.interlock_scope == "all"
+        self._flags = np.zeros(self.n, dtype=np.uint32)
+        self._target = np.zeros(self.n)
+        self._xd_prev = np.zeros(self.n)
+        self._messages: list[str] = []
+        self._latched = False
+        self._cmd = np.zeros((4, self.n))
+        self._chk = np.zeros((4, self.n))
+        self._ones3 = np.ones(3 * self.n)
+        self._notes = np.zeros(self.n, dtype=np.uint32)
+        self._i_start = np.zeros(self.n)
+        self.k_next = 0
+
+    # ---- public API -------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to rest: zero position and current, no trips, next step index 0."""
+        self.actuator.reset(0.0)
+        self.coil.reset()
+        self.damper.reset()
+        self._flags[:] = 0
+        self._target[:] = 0.0
+        self._xd_prev[:] = 0.0
+        self._messages.clear()
+        self._latched = False
+        self.k_next = 0
+
+    def safe_state(self, reason: str = "requested") -> PlantStatus:
+        """Latch the safe state on every damper: hold position, amplifier disabled (to 0 A)."""
+        self._trip(np.ones(self.n, dtype=bool), TRIP_REQUESTED, f"safe state: {reason}")
+        return self.status()
+
+    @property
+    def tripped(self) -> np.ndarray:
+        """Per-damper: in the latched safe state (holding, 0 A)."""
+        return (self._flags & TRIP_MASK) != 0
+
+    def status(self, notes: np.ndarray | None = None) -> PlantStatus:
+        flags = self._flags.copy() if notes is None else self._flags | notes
+        codes = np.where((flags & TRIP_NONFINITE) != 0, STATUS_REJECTED,
+                         np.where((flags & TRIP_MASK) != 0, STATUS_INTERLOCK, STATUS_OK))
+        return PlantStatus(codes.astype(np.uint8), flags, bool(np.any(flags & TRIP_MASK)),
+                           tuple(self._messages))
+
+    def step(self, k: int, displacement_cmd, velocity_cmd, current_cmd=None,
+             voltage_cmd=None) -> PlantMeasurement:
+        """Follow interface command k and damper command k for one step; return f[k] etc."""
+        if current_cmd is not None and voltage_cmd is not None:
+            raise ValueError("step: give current_cmd or voltage_cmd, not both")
+        n = self.n
+        note = 0 if k == self.k_next else NOTE_SEQUENCE
+        self.k_next = int(k) + 1
+        cmd = self._cmd  # (4, n): x_d, v_d, amplifier command, x_d rate
+        cmd[0] = displacement_cmd
+        cmd[1] = velocity_cmd
+        use_current = current_cmd is not None
+        has_amp = use_current or voltage_cmd is not None
+        cmd[2] = (current_cmd if use_current else voltage_cmd) if has_amp else 0.0
+        x_d, v_d, amp_cmd = cmd[0], cmd[1], cmd[2]
+        lim = self._lim
+
+        # 1. command checks (one reduction on the fast path) -----------------------------------
+        if not math.isfinite(self._ones3 @ cmd[:3].ravel()):
+            bad = ~np.isfinite(cmd[:3]).all(axis=0)
+            if bad.any():
+                self._trip(bad, TRIP_NONFINITE, "non-finite command rejected")
+                x_d[bad] = self.actuator.position[bad]
+                v_d[bad] = 0.0
+                amp_cmd[bad] = 0.0
+        x_c = self.actuator.compensate(x_d, v_d)
+        if not self._latched:
+            np.subtract(x_d, self._xd_prev, out=cmd[3])
+            cmd[3] *= 1.0 / self.dt
+            chk = self._chk
+            chk[0] = x_d
+            chk[1] = x_c
+            chk[2] = v_d
+            chk[3] = cmd[3]
+            np.abs(chk, out=chk)
+            peak = chk.max(axis=1)
+            if peak[0] > lim.stroke_m or peak[1] > lim.stroke_m:
+                over = (chk[0] > lim.stroke_m) | (chk[1] > lim.stroke_m)
+                self._trip(over, TRIP_STROKE, f"stroke: |x_cmd| (or compensated) {max(peak[0], peak[1]):.4g} m "
+                                              f"> {lim.stroke_m} m")
+            if peak[2] > lim.velocity_m_per_s or peak[3] > lim.velocity_m_per_s:
+                fast = (chk[2] > lim.velocity_m_per_s) | (chk[3] > lim.velocity_m_per_s)
+                self._trip(fast, TRIP_VELOCITY,
+                           f"velocity: |v_cmd| or |dx_cmd/dt| {max(peak[2], peak[3]):.4g} m/s "
+                           f"> {lim.velocity_m_per_s} m/s")
+        self._xd_prev[:] = x_d
+        hold = self.tripped if self._latched else None
+
+        # 2. amplifier target ------------------------------------------------------------------
+        if has_amp:
+            if use_current:
+                tgt, clipped = self.coil.target_from_current(amp_cmd)
+            else:
+                tgt, clipped = self.coil.target_from_voltage(amp_cmd)
+            self._target[:] = tgt
+            if clipped.any():
+                self._notes[:] = note
+                self._notes[clipped] |= NOTE_CLIPPED
+                note = -1
+        if hold is not None:
+            self._target[hold] = 0.0
+
+        # 3. actuator, 4. coil, 5. damper ------------------------------------------------------
+        act = self.actuator
+        act.advance(x_c, v_d, hold)
+        i_start = self._i_start
+        i_start[:] = self.coil.current
+        i_end = self.coil.advance(self._target, None if hold is None else ~hold)
+        i_start += i_end
+        i_start *= 0.5
+        force = self.damper.advance(act.prev_position, act.prev_velocity, act.position,
+                                    act.velocity, i_start)
+        if np.abs(force).max() > lim.force_N:
+            big = (np.abs(force) > lim.force_N) & ~self.tripped
+            if big.any():
+                self._trip(big, TRIP_FORCE, f"force: |f| {np.abs(force).max():.6g} N "
+                                            f"> {lim.force_N:.6g} N")
+        if note == -1:
+            status = self.status(self._notes)
+        elif note == 0 and not self._latched:
+            status = PlantStatus(np.zeros(n, np.uint8), np.zeros(n, np.uint32), False, ())
+        else:
+            status = self.status(np.full(n, note, np.uint32))
+        return PlantMeasurement(force.copy(), act.position.copy(), i_end.copy(), status)
+
+    # ---- internals --------------------------------------------------------------------------
+    def _trip(self, mask: np.ndarray, flag: int, message: str) -> None:
+        before = self.tripped
+        self._flags[mask] |= np.uint32(flag)
+        if self._all:
+            self._flags[~self.tripped] |= np.uint32(TRIP_OTHER)
+        self._latched = True
+        newly = self.tripped & ~before
+        if newly.any():
+            self.actuator.hold(newly)
+        if (mask & ~before).any() and len(self._messages) < 64:
+            idx = np.flatnonzero(mask & ~before)
+            self._messages.append(f"{message} [damper {', '.join(map(str, idx))}]")
+        self._target[self.tripped] = 0.0
