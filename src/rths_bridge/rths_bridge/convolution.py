@@ -55,9 +55,11 @@ class ConvolutionEngine:
     def next_k(self) -> int:
         return self._k
 
-    def step(self, k: int, f_prev) -> np.ndarray:
+    def step(self, k: int, f_prev, y_truck=None) -> np.ndarray:
         """y[k] from f_prev = f[k-1] (ignored for k = 0).  Steps must come in order k = 0, 1, ...
 
+        ``y_truck``: the truck response y_t[k] on this engine's outputs as received from the
+        truck-response node (default: the artifact's own row k; the two are the same numbers).
         Returns an internal buffer, overwritten by the next call: copy it to keep it.
         """
         if k != self._k:
@@ -75,9 +77,9 @@ class ConvolutionEngine:
         y = self._y
         if self.n_lags > 0 and self.n_in > 0:
             np.dot(self._W, buf[self._pos : self._pos + self.n_lags].reshape(-1), out=y)
-            y += self._y_truck[k]
+            y += self._y_truck[k] if y_truck is None else y_truck
         else:
-            y[:] = self._y_truck[k]
+            y[:] = self._y_truck[k] if y_truck is None else y_truck
         self._k = k + 1
         return y
 

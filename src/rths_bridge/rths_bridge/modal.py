@@ -139,3 +139,46 @@ class ModalModel:
             residual=None if self.residual is None else self.residual[idx],
             meta=dict(self.meta),
         )
+
+    # -- files (the launcher hands a node its design model this way) -------------------------
+    def save(self, path) -> "Path":
+        """Write the model to ``path`` (.npz: arrays + JSON metadata); exact round trip."""
+        import json
+        from pathlib import Path
+
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        arrays = dict(omega=self.omega, zeta=self.zeta, input_shapes=self.input_shapes,
+                      output_q=self.output_q, output_qdot=self.output_qdot)
+        if self.residual is not None:
+            arrays["residual"] = self.residual
+        head = {"input_names": list(self.input_names), "output_names": list(self.output_names),
+                "output_units": list(self.output_units), "meta": _jsonable(self.meta)}
+        with open(path, "wb") as fh:
+            np.savez(fh, header_json=np.array(json.dumps(head)), **arrays)
+        return path
+
+    @classmethod
+    def load(cls, path) -> "ModalModel":
+        import json
+
+        with np.load(path, allow_pickle=False) as z:
+            head = json.loads(str(z["header_json"]))
+            return cls(omega=z["omega"], zeta=z["zeta"], input_names=tuple(head["input_names"]),
+                       input_shapes=z["input_shapes"], output_names=tuple(head["output_names"]),
+                       output_units=tuple(head["output_units"]), output_q=z["output_q"],
+                       output_qdot=z["output_qdot"],
+                       residual=z["residual"] if "residual" in z.files else None, meta=head["meta"])
+
+
+def _jsonable(obj):
+    """Plain JSON types for model metadata (numpy arrays and scalars become lists and numbers)."""
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj

@@ -8,3 +8,4 @@ bool last                    # true on the final step of the run
 float64[] displacement       # m, truck-only elongation of damper j
 float64[] velocity           # m/s, truck-only elongation rate of damper j
 float64[] strain             # m/m, truck-only controller strains (order as SensorOutputs)
+float64[] extra              # the other online outputs (e.g. midspan displacement, m), in artifact order

@@ -96,8 +96,10 @@ def scenario_from_mapping(mapping: Mapping[str, Any] | None, source: str | None 
                     source=source)
 
 
-def load_scenario(path: str | Path | None = None, overrides: Iterable[str] = ()) -> Scenario:
-    """Load a scenario YAML (None: all defaults), apply ``a.b=v`` overrides, validate."""
+def load_mapping(path: str | Path | None = None, overrides: Iterable[str] = ()) -> dict:
+    """The scenario as a plain mapping: the YAML file (None: empty) with the overrides applied.
+
+    This is what the launcher writes for the nodes (each node validates its own sections)."""
     mapping: dict = {}
     if path is not None:
         p = Path(path)
@@ -112,5 +114,10 @@ def load_scenario(path: str | Path | None = None, overrides: Iterable[str] = ())
         if not isinstance(loaded, dict):
             raise ValueError(f"{p}: the top level must be a mapping of sections")
         mapping = loaded
-    mapping = apply_overrides(mapping, overrides)
+    return apply_overrides(mapping, overrides)
+
+
+def load_scenario(path: str | Path | None = None, overrides: Iterable[str] = ()) -> Scenario:
+    """Load a scenario YAML (None: all defaults), apply ``a.b=v`` overrides, validate."""
+    mapping = load_mapping(path, overrides)
     return scenario_from_mapping(mapping, None if path is None else str(path))

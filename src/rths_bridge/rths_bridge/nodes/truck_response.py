@@ -1,0 +1,145 @@
+"""``rths_bridge truck_response``: publishes the precomputed truck response y_t[k], step by step.
+
+Parameters (``--ros-args -p name:=value`` or ``--params-file``):
+  artifact (str)        the precomputed artifact (.npz) of the bridge model (``./rths precompute``)
+  mode (str)            lockstep | realtime
+  n_steps (int)         steps to run (0 = the whole artifact)
+  wait_for (str[])      nodes whose READY heartbeat starts the run
+  start_timeout_s       give up (FAULT) if they are not all ready by then
+  fault_timeout_s       lockstep: no measurement for this long = fault
+  fault_steps           realtime: measurements this many steps behind = fault
+
+Lockstep: step k+1 is sent when DamperMeasurement k has arrived.  Realtime: step k is sent at
+wall-clock t0 + k dt (a 1024 Hz pacer; a late tick sends every step that has come due, in order).
+Also publishes ``/clock`` (t_k) and ends the run with a DONE heartbeat.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
+import rths_interfaces.msg as M
+from rths_bridge.artifact import Artifact
+from rths_bridge.online import OnlineLayout
+from rths_common import topics
+from rths_common.node import RthsNode, f64, main_single, stamp
+
+STATE = M.StepHeartbeat
+
+
+class TruckResponseNode(RthsNode):
+    def __init__(self, **kw):
+        super().__init__("truck_response", **kw)
+        art = Artifact.load(self.declare_parameter("artifact", "").value)
+        n = int(self.declare_parameter("n_steps", 0).value)
+        self.wait_for = set(self.declare_parameter("wait_for", ["convolution", "controller", "damper_plant"]).value)
+        self.start_timeout_s = float(self.declare_parameter("start_timeout_s", 60.0).value)
+        self.layout = OnlineLayout(art.online_outputs)
+        yt = art.y_truck[:, art.output_index(art.online_outputs)]
+        self.n_steps = yt.shape[0] if n <= 0 else min(n, yt.shape[0])
+        self.dt = art.dt
+        self.parts = self.layout.split_rows(yt[: self.n_steps])  # (disp, vel, strain, extra) arrays
+        self.pub = self.create_publisher(M.TruckResponse, topics.TRUCK_RESPONSE, self.qos)
+        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+        self.meas_sub = self.create_subscription(M.DamperMeasurement, topics.DAMPER_MEASUREMENT, self.on_measurement, self.qos)
+        self.require_matched(publishers=[self.pub], subscriptions=[self.meas_sub])
+        self.ready = set()
+        self.k_next = 0  # next step to send
+        self.k_meas = -1  # last measurement received
+        self.t_created = time.monotonic()
+        self.t_progress = None
+        self.t0_ns = None
+        self.msg = M.TruckResponse()
+        self.clock = Clock()
+        self.watchdog = self.create_timer(0.05, self.on_watchdog)
+        self.pacer = None
+
+    # -- start ------------------------------------------------------------------------------
+    def on_heartbeat(self, msg):
+        if msg.state == STATE.STATE_READY:
+            self.ready.add(msg.node)
+            if not self.started and self.wait_for <= self.ready and self.matched():
+                self.start()
+
+    def start(self):
+        self.started = True
+        self.get_logger().info(f"all of {sorted(self.wait_for)} ready: starting {self.n_steps} steps ({self.mode})")
+        self.t_progress = time.monotonic()
+        if self.mode == "lockstep":
+            self.send(0)
+        else:
+            self.t0_ns = time.time_ns()
+            self.pacer = self.create_timer(self.dt / 2.0, self.on_pace)
+            self.on_pace()
+
+    # -- stepping ---------------------------------------------------------------------------
+    def send(self, k: int) -> None:
+        msg = self.msg
+        disp, vel, strain, extra = self.parts
+        msg.k = k
+        msg.last = k == self.n_steps - 1
+        msg.displacement = f64(disp[k])
+        msg.velocity = f64(vel[k])
+        msg.strain = f64(strain[k])
+        msg.extra = f64(extra[k])
+        stamp(msg.header)
+        self.pub.publish(msg)
+        t = k * self.dt
+        self.clock.clock.sec = int(t)
+        self.clock.clock.nanosec = int(round((t - int(t)) * 1e9))
+        self.clock_pub.publish(self.clock)
+        self.k_next = k + 1
+
+    def on_pace(self):
+        if self.finished:
+            return
+        due = min(self.n_steps, (time.time_ns() - self.t0_ns) // int(round(self.dt * 1e9)) + 1)
+        while self.k_next < due:
+            self.send(self.k_next)
+        if self.k_next >= self.n_steps and self.pacer is not None:
+            self.pacer.cancel()
+
+    def on_measurement(self, msg):
+        k = int(msg.k)
+        if k > self.k_meas:
+            self.k_meas = k
+            self.t_progress = time.monotonic()
+        if self.finished or not self.started:
+            return
+        if k % 256 == 0:
+            self.heartbeat(k)
+        if self.k_meas >= self.n_steps - 1:
+            self.finish(STATE.STATE_DONE, self.k_meas)
+        elif self.mode == "lockstep" and k == self.k_next - 1:
+            self.send(self.k_next)
+
+    def on_watchdog(self):
+        if self.finished:
+            return
+        now = time.monotonic()
+        if not self.started:
+            if now - self.t_created > self.start_timeout_s:
+                self.get_logger().error(f"not all of {sorted(self.wait_for)} ready after {self.start_timeout_s} s (ready: {sorted(self.ready)})")
+                self.finish(STATE.STATE_FAULT, 0)
+            return
+        if self.mode == "lockstep":
+            stalled = now - self.t_progress > self.fault_timeout_s
+        else:
+            behind = (self.k_next - 1) - self.k_meas
+            stalled = behind > self.fault_steps or (self.k_next >= self.n_steps and now - self.t_progress > self.fault_timeout_s)
+        if stalled:
+            self.get_logger().error(f"damper measurements missing: last k={self.k_meas}, sent up to {self.k_next - 1}: FAULT")
+            self.finish(STATE.STATE_FAULT, max(self.k_meas, 0))
+
+
+def main(args=None):
+    sys.exit(main_single(TruckResponseNode, args, "truck_response"))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,101 @@
+"""``rths_damper damper_plant``: the simulated actuators + MR dampers, step by step.
+
+From ``InterfaceCommand k`` and ``DamperCommand k``, advances :class:`rths_damper.plant.Plant`
+(the object the off-line closed loop steps) by one ``dt`` and publishes ``DamperMeasurement k``.
+A real DAQ node replaces this one by honouring the same topics (src/rths_interfaces/README.md).
+
+Parameters: ``scenario`` (resolved scenario YAML; its ``plant`` section), ``n_dampers``, ``dt``,
+``mode`` (lockstep | realtime).  Lockstep: step k waits for both commands of k.  Realtime: the
+step runs when the damper command of k arrives, with the latest interface command.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+import yaml
+
+import rths_interfaces.msg as M
+from rths_common import topics
+from rths_common.node import RthsNode, as_np, f64, main_single, stamp
+from rths_damper.config import PlantConfig
+from rths_damper.plant import Plant
+
+
+class DamperPlantNode(RthsNode):
+    def __init__(self, **kw):
+        super().__init__("damper_plant", **kw)
+        scenario = self.declare_parameter("scenario", "").value
+        n = int(self.declare_parameter("n_dampers", 1).value)
+        dt = float(self.declare_parameter("dt", 1.0 / 1024.0).value)
+        section = None
+        if scenario:
+            with open(scenario) as fh:
+                section = (yaml.safe_load(fh) or {}).get("plant")
+        self.plant = Plant(PlantConfig.from_dict(section, "plant"), n, dt)
+        self.iface = {}
+        self.cmds = {}
+        self.latest_iface = None
+        self.k_done = -1
+        self.msg = M.DamperMeasurement()
+        self.pub = self.create_publisher(M.DamperMeasurement, topics.DAMPER_MEASUREMENT, self.qos)
+        s1 = self.create_subscription(M.InterfaceCommand, topics.INTERFACE_COMMAND, self.on_interface, self.qos)
+        s2 = self.create_subscription(M.DamperCommand, topics.DAMPER_COMMAND, self.on_command, self.qos)
+        self.require_matched(publishers=[self.pub], subscriptions=[s1, s2])
+
+    def on_interface(self, msg):
+        self.started = True
+        k = int(msg.k)
+        rec = (as_np(msg.displacement), as_np(msg.velocity))
+        self.iface[k] = rec
+        self.latest_iface = rec
+        self.process()
+
+    def on_command(self, msg):
+        k = int(msg.k)
+        if k <= self.k_done:
+            return  # a repeated command (e.g. the controller's 0 A on a fault): already stepped
+        if msg.mode == M.DamperCommand.MODE_VOLTAGE:
+            self.cmds[k] = (None, as_np(msg.voltage))
+        else:
+            self.cmds[k] = (as_np(msg.current), None)
+        self.process()
+
+    def process(self):
+        while True:
+            k = self.k_done + 1
+            cmd = self.cmds.get(k)
+            if cmd is None:
+                return
+            rec = self.iface.pop(k, None)
+            if rec is None:
+                if self.mode == "lockstep" or self.latest_iface is None:
+                    return
+                rec = self.latest_iface
+            del self.cmds[k]
+            self.step(k, rec, cmd)
+
+    def step(self, k, rec, cmd):
+        t0 = time.perf_counter()
+        m = self.plant.step(k, rec[0], rec[1], current_cmd=cmd[0], voltage_cmd=cmd[1])
+        out = self.msg
+        out.k = k
+        out.force = f64(m.force)
+        out.displacement = f64(m.displacement)
+        out.current = f64(m.current)
+        out.status = m.status.codes.tolist()
+        stamp(out.header)
+        self.pub.publish(out)
+        self.k_done = k
+        if k % 256 == 0:
+            self.heartbeat(k, compute_time=time.perf_counter() - t0)
+
+
+def main(args=None):
+    sys.exit(main_single(DamperPlantNode, args, "damper_plant"))
+
+
+if __name__ == "__main__":
+    main()
