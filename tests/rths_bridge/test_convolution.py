@@ -93,6 +93,10 @@ def test_step_order_and_range_errors():
         ConvolutionEngine(art, outputs=["nope"])
     with pytest.raises(ValueError, match="NaN"):
         ConvolutionEngine(art).batch(np.full((3, 2), np.nan))
+    eng = ConvolutionEngine(art)
+    eng.step(0, None)
+    with pytest.raises(ValueError, match="f_prev"):
+        eng.step(1, np.array([0.0, np.nan]))
 
 
 def test_interface_map_subtracts_brace_elongation():

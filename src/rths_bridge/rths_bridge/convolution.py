@@ -71,8 +71,12 @@ class ConvolutionEngine:
             p = self._pos - 1
             if p < 0:
                 p = self.n_lags - 1
-            buf[p] = f_prev
-            buf[p + self.n_lags] = f_prev
+            row = buf[p]
+            row[:] = f_prev
+            if not np.isfinite(row.sum()):
+                row[:] = 0.0
+                raise ValueError(f"f_prev: step {k} got NaN or infinite damper forces {np.asarray(f_prev)!r}")
+            buf[p + self.n_lags] = row
             self._pos = p
         y = self._y
         if self.n_lags > 0 and self.n_in > 0:
