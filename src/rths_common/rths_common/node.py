@@ -79,6 +79,7 @@ class RthsNode(Node):
         self.executor_kind = self.declare_parameter("executor", "events").value
         self.qos = rths_qos()
         self.finished = False
+        self._on_finished = None
         self.final_state = None
         self.started = False
         self._hb = StepHeartbeat()
@@ -140,6 +141,8 @@ class RthsNode(Node):
             for _ in range(3):
                 self.heartbeat(k, state)
         self.finished = True
+        if self._on_finished is not None:
+            self._on_finished()
 
 
 _stop_requested = False
@@ -163,28 +166,44 @@ def make_executor(kind: str = "events"):
 def spin_until_finished(nodes, executor_kind: str = "events", timeout_s: float | None = None, linger_s: float = 0.3) -> bool:
     """Spin ``nodes`` until every one has finished (or SIGINT/SIGTERM, or the timeout).
 
-    Returns True if all nodes finished by themselves.  After the last node finished, spins on for
-    ``linger_s`` so that final messages (DONE heartbeats, the monitor's diagnostics) go out.
+    The executor runs its own loop (``spin_until_future_complete`` on a future that the last
+    node to finish completes; a 20 Hz timer also completes it on a stop request or the timeout),
+    so no Python round trip is spent between callbacks.  Returns True if all nodes finished by
+    themselves.  After that, spins on for ``linger_s`` so that final messages go out.
     """
+    from rclpy.task import Future
+
     signal.signal(signal.SIGTERM, _request_stop)
     signal.signal(signal.SIGINT, _request_stop)
     ex = make_executor(executor_kind)
     for n in nodes:
         ex.add_node(n)
+    done = Future()
     t_end = None if timeout_s is None else time.monotonic() + timeout_s
-    ok = True
+    state = {"timed_out": False}
+
+    def check():
+        if done.done():
+            return
+        if all(n.finished for n in nodes):
+            done.set_result(True)
+        elif _stop_requested:
+            done.set_result(False)
+        elif t_end is not None and time.monotonic() > t_end:
+            state["timed_out"] = True
+            done.set_result(False)
+
+    for n in nodes:
+        n._on_finished = check
+    watch = nodes[0].create_timer(0.05, check)
     try:
-        while not _stop_requested and not all(n.finished for n in nodes):
-            if t_end is not None and time.monotonic() > t_end:
-                ok = False
-                break
-            ex.spin_once(timeout_sec=0.05)
-        if _stop_requested:
-            ok = False
-        t_linger = time.monotonic() + linger_s
-        while time.monotonic() < t_linger:
-            ex.spin_once(timeout_sec=0.02)
+        while not done.done():
+            ex.spin_until_future_complete(done, timeout_sec=1.0)
+        ok = bool(done.result())
+        linger = Future()
+        ex.spin_until_future_complete(linger, timeout_sec=linger_s)
     finally:
+        watch.cancel()
         for n in nodes:
             if hasattr(n, "close"):
                 n.close()

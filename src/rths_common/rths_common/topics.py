@@ -21,3 +21,22 @@ RTHS_TOPICS = {
 
 QOS_DEPTH = 100  # 0.1 s of steps at 1024 Hz
 
+
+
+def peek_header_k(raw) -> tuple[int, int]:
+    """(stamp_ns, k) from the CDR bytes of any rths message, without deserialising it.
+
+    Every rths message starts with ``std_msgs/Header header`` then ``uint64 k``: after the 4-byte
+    encapsulation header come ``int32 sec``, ``uint32 nanosec``, the ``frame_id`` string (uint32
+    length including the NUL, then the bytes), padding to 8-byte alignment, then ``k``.
+    """
+    import struct
+
+    b = memoryview(raw)
+    little = b[1] == 1  # CDR_LE = 0x0001, CDR_BE = 0x0000
+    e = "<" if little else ">"
+    sec, nsec, slen = struct.unpack_from(e + "iII", b, 4)
+    off = 12 + slen  # body offset after the string
+    off = (off + 7) & ~7
+    (k,) = struct.unpack_from(e + "Q", b, 4 + off)
+    return sec * 1_000_000_000 + nsec, k

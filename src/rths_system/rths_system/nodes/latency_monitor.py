@@ -17,7 +17,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
 import rths_interfaces.msg as M
 from rths_common import topics
-from rths_common.node import RthsNode, main_single, stamp, stamp_ns
+from rths_common.node import RthsNode, main_single, stamp
 from rths_system.monitor import LatencyMonitor
 
 _TYPES = {
@@ -49,8 +49,8 @@ class LatencyMonitorNode(RthsNode):
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
         subs = []
         for topic, cls in _TYPES.items():
-            subs.append(self.create_subscription(cls, topic, self._make_cb(topic, topics.RTHS_TOPICS[topic]), self.qos))
-        self.create_subscription(M.StepHeartbeat, topics.HEARTBEAT, self._make_cb(topics.HEARTBEAT, topics.RTHS_TOPICS[topics.HEARTBEAT]), self.qos)
+            subs.append(self.create_subscription(cls, topic, self._make_cb(topic, topics.RTHS_TOPICS[topic]), self.qos, raw=True))
+        self.create_subscription(M.StepHeartbeat, topics.HEARTBEAT, self._make_cb(topics.HEARTBEAT, topics.RTHS_TOPICS[topics.HEARTBEAT]), self.qos, raw=True)
         self.require_matched(subscriptions=subs)
         self.node_states = {}
         self.create_timer(period, self.publish_diagnostics)
@@ -58,8 +58,12 @@ class LatencyMonitorNode(RthsNode):
     def _make_cb(self, topic, typename):
         core = self.core
 
-        def cb(msg):
-            core.on_message(topic, msg.k, stamp_ns(msg.header), time.time_ns(), typename)
+        peek = topics.peek_header_k
+
+        def cb(raw):  # raw CDR: the monitor needs only the stamp and k (no deserialisation)
+            recv = time.time_ns()
+            st, k = peek(raw)
+            core.on_message(topic, k, st, recv, typename)
 
         return cb
 
