@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from rths_bridge.beam import beam_omega, build_beam, mode_shapes, static_midspan_deflection_modal
+from rths_bridge.beam import build_beam, mode_shapes, static_midspan_deflection_modal
 from rths_bridge.config import BeamConfig, DamperLayout, RunConfig, TruckConfig
 from rths_bridge.kernels import discretize, truck_response
 from rths_bridge.trucks import TruckExcitation
