@@ -22,6 +22,22 @@ from scipy import fft as _fft
 from rths_bridge.artifact import Artifact
 
 
+def _group_identical(blocks):
+    """(representatives, group_of): indices of the first of each run of bit-identical arrays."""
+    reps, group_of, keys = [], [], {}
+    for i, b in enumerate(blocks):
+        key = (b.shape, hash(np.ascontiguousarray(b).tobytes()))
+        for g in keys.get(key, ()):
+            if np.array_equal(blocks[reps[g]], b):
+                group_of.append(g)
+                break
+        else:
+            keys.setdefault(key, []).append(len(reps))
+            group_of.append(len(reps))
+            reps.append(i)
+    return reps, group_of
+
+
 class ConvolutionEngine:
     """Step-by-step and batch evaluation of the convolution integral on selected outputs."""
 
@@ -36,12 +52,27 @@ class ConvolutionEngine:
         self.n_out = len(names)
         H = artifact.kernels[1:, idx, :]  # lags 1..n_taps-1: (N, n_out, n_in)
         self.n_lags = int(H.shape[0])
-        # W[:, m*n_in + j] = H[m+1][:, j]: matches the flattened window [f[k-1], f[k-2], ...]
-        self._W = np.ascontiguousarray(H.transpose(1, 0, 2).reshape(self.n_out, self.n_lags * self.n_in))
         self._H = H
+        # Structural sharing (exact): inputs with identical kernels (dampers at the same point and
+        # angle, e.g. the seven dampers at each end of the beam) act on the bridge only through
+        # the sum of their forces, and outputs with identical kernels (the elongations of those
+        # dampers) are one product.  The per-step product runs over the distinct ones only.
+        in_rep, in_of = _group_identical([H[:, :, j] for j in range(self.n_in)])
+        self._G = np.zeros((len(in_rep), self.n_in))  # force of each input group = G @ f
+        self._G[in_of, np.arange(self.n_in)] = 1.0
+        Hg = H[:, :, in_rep]
+        out_rep, out_of = _group_identical([Hg[:, o, :] for o in range(self.n_out)])
+        self._out_map = np.asarray(out_of, dtype=int)
+        self.n_in_groups = len(in_rep)
+        self.n_out_groups = len(out_rep)
+        Hu = Hg[:, out_rep, :]
+        # W[:, m*n_g + g] = Hu[m][:, g]: matches the flattened window [fg[k-1], fg[k-2], ...]
+        self._W = np.ascontiguousarray(Hu.transpose(1, 0, 2).reshape(self.n_out_groups, self.n_lags * self.n_in_groups))
         self._y_truck = np.ascontiguousarray(artifact.y_truck[:, idx])
         self.n_steps = int(self._y_truck.shape[0])
-        self._buf = np.zeros((2 * self.n_lags, self.n_in))
+        self._buf = np.zeros((2 * self.n_lags, self.n_in_groups))
+        self._fg = np.zeros(self.n_in_groups)
+        self._yu = np.zeros(self.n_out_groups)
         self._y = np.zeros(self.n_out)
         self.reset()
 
@@ -72,7 +103,7 @@ class ConvolutionEngine:
             if p < 0:
                 p = self.n_lags - 1
             row = buf[p]
-            row[:] = f_prev
+            np.dot(self._G, f_prev, out=row)
             if not np.isfinite(row.sum()):
                 row[:] = 0.0
                 raise ValueError(f"f_prev: step {k} got NaN or infinite damper forces {np.asarray(f_prev)!r}")
@@ -80,7 +111,8 @@ class ConvolutionEngine:
             self._pos = p
         y = self._y
         if self.n_lags > 0 and self.n_in > 0:
-            np.dot(self._W, buf[self._pos : self._pos + self.n_lags].reshape(-1), out=y)
+            np.dot(self._W, buf[self._pos : self._pos + self.n_lags].reshape(-1), out=self._yu)
+            np.take(self._yu, self._out_map, out=y)
             y += self._y_truck[k] if y_truck is None else y_truck
         else:
             y[:] = self._y_truck[k] if y_truck is None else y_truck
