@@ -83,3 +83,11 @@ def test_hold_uses_the_measured_current_clipped_to_the_fitted_range():
     assert i.tolist() == [1.2, 2.5, 0.0]
     with pytest.raises(ValueError, match="expected 3 currents"):
         sec.command([1.0] * 3, [1.0] * 3, i_meas=[1.0])
+
+
+def test_overdrive_stops_at_the_top_of_the_fitted_range():
+    cfg = ControllerConfig()
+    sec = ClippedOptimal(cfg, 3)
+    i = sec.command([10e3] * 3, [5e3] * 3, i_meas=[1.0, 2.49, 2.6])
+    assert sec.last_action.tolist() == [OVERDRIVE] * 3
+    assert i.tolist() == [7.5, 7.5, 2.5]

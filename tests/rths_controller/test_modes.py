@@ -44,7 +44,7 @@ def test_semiactive_commands_are_the_clipped_levels_and_deterministic(beam):
         runs.append((np.array(out), np.array(acts)))
     assert np.array_equal(runs[0][0], runs[1][0])
     out, acts = runs[0]
-    assert np.all(out[acts == OVERDRIVE] == cfg.max_current_A)
+    assert np.all(np.isin(out[acts == OVERDRIVE], [cfg.max_current_A, cfg.hold_current_max_A]))
     assert np.all(out[acts == BACKDRIVE] == cfg.backdrive_current_A)
     assert np.all((out[acts == HOLD] >= 0) & (out[acts == HOLD] <= cfg.hold_current_max_A))
     assert {OVERDRIVE, BACKDRIVE} <= set(np.unique(acts).tolist())

@@ -8,7 +8,11 @@ clipped-optimal controller of Jiang and Christenson):
 
 * **over-drive**: command ``max_current_A`` (7.5 A, three times the 2.5 A top of the damper
   model's fitted range) so that the amplifier drives the coil at its full voltage and the
-  current, and with it the force, rises as fast as the inductance allows;
+  current, and with it the force, rises as fast as the inductance allows.  Once the measured
+  coil current has reached ``hold_current_max_A`` (when ``i_meas`` is given) the command is
+  ``hold_current_max_A`` instead: the damper's force does not grow beyond the fitted range
+  (errata 3), and a coil charged to 7.5 A would take three times as long to discharge when
+  the law later back-drives;
 * **back-drive**: command ``backdrive_current_A`` (<= 0 A).  A current-loop amplifier answers a
   command below the coil current with its full reverse voltage (limited by the 75 V TVS
   clamp), discharging the coil fast; a negative command is passed on unchanged for amplifiers
@@ -29,9 +33,11 @@ Truth table (``tol = hold_band * |f_des| + hold_band_N``; "same sign" means
     |-------------------------------------------------|------------|-----------------------|
     | |f_des| <= hold_band_N (no force wanted)         | back-drive | backdrive_current_A   |
     | opposite signs or f_meas == 0                    | back-drive | backdrive_current_A   |
-    | same sign, |f_meas| <  |f_des| - tol             | over-drive | max_current_A         |
+    | same sign, |f_meas| <  |f_des| - tol             | over-drive | max_current_A (*)     |
     | same sign, ||f_meas| - |f_des|| <= tol           | hold       | i_meas or hold level  |
     | same sign, |f_meas| >  |f_des| + tol             | back-drive | backdrive_current_A   |
+
+(*) ``hold_current_max_A`` once ``i_meas >= hold_current_max_A``.
 
 The classical clipped-optimal law (Dyke et al. 1996) is the special case ``hold_band = 0``,
 ``hold_band_N = 0``, ``max_current_A`` = the current limit and ``backdrive_current_A = 0``:
@@ -98,14 +104,16 @@ class ClippedOptimal:
         act = clipped_action(fd, fm, c.hold_band, c.hold_band_N)
         if i_meas is None:
             hold = self.hold_level
+            over = np.full(self.n_dampers, c.max_current_A)
         else:
             im = np.asarray(i_meas, dtype=float).reshape(-1)
             if im.shape[0] != self.n_dampers:
                 raise ValueError(f"clipped-optimal: expected {self.n_dampers} currents, got {im.shape[0]}")
             hold = np.clip(im, 0.0, c.hold_current_max_A)
+            over = np.where(im >= c.hold_current_max_A, c.hold_current_max_A, c.max_current_A)
         i_cmd = np.where(
             act == OVERDRIVE,
-            c.max_current_A,
+            over,
             np.where(act == HOLD, hold, c.backdrive_current_A),
         )
         self.hold_level = np.where(
