@@ -21,11 +21,12 @@ current equals the target i*.  Consequences, as on the real amplifier:
 * disabled (interlock, safe state): the bridge stops switching; the coil current commutates into
   the TVS, v = -sign(i) V_max, until i = 0, and stays 0.
 
-Integration.  Over each sub-step h, L is frozen at the sub-step start and the update is exact for
-the linear ODE: the unsaturated solution is clipped between the two saturated (+-V_max)
+Integration.  Over each sub-step h, L is frozen at its value at the predicted mid-sub-step current
+(an explicit half step with the present loop voltage; second order in h) and the update is exact
+for the then linear ODE: the unsaturated solution is clipped between the two saturated (+-V_max)
 solutions, which bound the true one (comparison principle; -V_max <= v <= V_max).  It is
 unconditionally stable for any K_p, and never lets the current rise faster than
-(V_max - R i) / L allows.
+(V_max - R i) / L allows (with L between its values at the two ends of the sub-step).
 """
 
 from __future__ import annotations
@@ -100,8 +101,12 @@ class AmplifierCoil:
         i_start = i.copy()
         i_sat = self.v_max / R
         i_inf = ((rff + kp) / (kp + R)) * target_A  # equilibrium of the unsaturated loop
+        vmax = self.v_max
         for _ in range(amp.substeps):
-            mh_over_L = -h / self.inductance(i)
+            # L at the predicted mid-sub-step current (explicit half step with the loop voltage)
+            v = np.minimum(np.maximum(rff * target_A + kp * (target_A - i), -vmax), vmax)
+            L0 = self.inductance(i)
+            mh_over_L = -h / self.inductance(i + (0.5 * h) * (v - R * i) / L0)
             e_r = np.exp(R * mh_over_L)
             up = (i - i_sat) * e_r + i_sat  # v = +V_max throughout the sub-step
             down = (i + i_sat) * e_r - i_sat  # v = -V_max throughout the sub-step

@@ -126,7 +126,8 @@ class AmplifierConfig:
         L/(K_p + R) = 0.07-0.11 s for L = 3-5 H, so a plain step command is slower than an
         over-driven one, as the report's over-driven controller presumes.
       feedforward_resistance_ohm: R_ff = 4.8 ohm (= coil R): zero steady-state current error.
-      substeps: coil sub-steps per outer step (exponential update, >= 1).
+      substeps: coil sub-steps per outer step (exponential update with mid-step L, >= 1; one
+        is within 4e-5 A of a 256-sub-step solution through over-/back-drive cycles).
     """
 
     supply_voltage_V: float = 80.0
@@ -138,7 +139,7 @@ class AmplifierConfig:
     current_limit_A: float = 7.5
     loop_gain_V_per_A: float = 40.0
     feedforward_resistance_ohm: float = 4.8
-    substeps: int = 2
+    substeps: int = 1
 
     @property
     def voltage_limit_V(self) -> float:

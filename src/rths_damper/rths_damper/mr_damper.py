@@ -161,7 +161,7 @@ class TanhDamper:
 
     def _param_rows(self, current_A: np.ndarray) -> np.ndarray:
         cfg = self.config
-        i = np.clip(np.abs(current_A), cfg.current_min_A, cfg.current_max_A)
+        i = np.minimum(np.maximum(np.abs(current_A), cfg.current_min_A), cfg.current_max_A)
         return (i[:, None] ** self._pow) @ self._coef  # (n, 7)
 
     def advance(self, xa, va, xb, vb, current_A) -> np.ndarray:
@@ -183,25 +183,31 @@ class TanhDamper:
         h = self.h
         x0, v0 = self.x0, self.v0
         if scheme == "ros2":
-            Ut = (k1 * V + c1 * (self._Wa @ M)) * inv_m  # d(forcing)/dt / m0
+            # W = I - g J = [[1, -g], [g a, 1 + g bj]];  W k = r  solved as
+            #   kv = (r_v - g a r_x) / (1 + g bj + g^2 a),  kx = r_x + g kv
             g = self._GAMMA * h
+            gUt = (g * inv_m) * (k1 * V[0:-1:2] + c1 * (self._Wa[0:-1:2] @ M))  # g dF/dt
+            U1 = U[0:-1:2] + gUt  # stage-1 forcing incl. the time-derivative term
+            U2 = U[2::2] - gUt  # stage-2 forcing
+            ga = g * a
+            gga_1 = 1.0 + g * ga
+            gqv = (g * q) * ivr
+            hh = 0.5 * h
             for m in range(ns):
                 th = np.tanh(v0 * ivr)
-                bj = b + q * ivr * (1.0 - th * th)  # -dF_v/dv0
-                det = 1.0 + g * bj + g * g * a
-                e = 1.0 + g * bj
-                ft = g * Ut[2 * m]
-                rv = U[2 * m] - a * x0 - b * v0 - q * th + ft
-                kx = (e * v0 + g * rv) / det
-                kv = (rv - g * a * v0) / det
+                gbj = g * b + gqv * (1.0 - th * th)
+                idet = 1.0 / (gga_1 + gbj)
+                rv = U1[m] - a * x0 - b * v0 - q * th
+                kv = (rv - ga * v0) * idet
+                kx = v0 + g * kv
                 xs = x0 + h * kx
                 vs = v0 + h * kv
                 rx = vs - 2.0 * kx
-                rv = U[2 * m + 2] - a * xs - b * vs - q * np.tanh(vs * ivr) - 2.0 * kv - ft
-                kx2 = (e * rx + g * rv) / det
-                kv2 = (rv - g * a * rx) / det
-                x0 = x0 + h * (1.5 * kx + 0.5 * kx2)
-                v0 = v0 + h * (1.5 * kv + 0.5 * kv2)
+                rv = U2[m] - a * xs - b * vs - q * np.tanh(vs * ivr) - 2.0 * kv
+                kv2 = (rv - ga * rx) * idet
+                kx2 = rx + g * kv2
+                x0 = x0 + hh * (3.0 * kx + kx2)
+                v0 = v0 + hh * (3.0 * kv + kv2)
         elif scheme == "backward-euler":
             for m in range(ns):
                 u = U[2 * m + 2]

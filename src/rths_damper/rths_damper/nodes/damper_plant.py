@@ -19,7 +19,8 @@ import yaml
 
 import rths_interfaces.msg as M
 from rths_common import topics
-from rths_common.node import RthsNode, as_np, f64, main_single, stamp
+from rths_common.cdr import layout
+from rths_common.node import RthsNode, main_single
 from rths_damper.config import PlantConfig
 from rths_damper.plant import Plant
 
@@ -39,28 +40,32 @@ class DamperPlantNode(RthsNode):
         self.cmds = {}
         self.latest_iface = None
         self.k_done = -1
-        self.msg = M.DamperMeasurement()
+        self.ic_codec = layout("InterfaceCommand")
+        self.dc_codec = layout("DamperCommand")
+        self.dm_codec = layout("DamperMeasurement")
         self.pub = self.create_publisher(M.DamperMeasurement, topics.DAMPER_MEASUREMENT, self.qos)
-        s1 = self.create_subscription(M.InterfaceCommand, topics.INTERFACE_COMMAND, self.on_interface, self.qos)
-        s2 = self.create_subscription(M.DamperCommand, topics.DAMPER_COMMAND, self.on_command, self.qos)
+        s1 = self.create_subscription(M.InterfaceCommand, topics.INTERFACE_COMMAND, self.on_interface, self.qos, raw=True)
+        s2 = self.create_subscription(M.DamperCommand, topics.DAMPER_COMMAND, self.on_command, self.qos, raw=True)
         self.require_matched(publishers=[self.pub], subscriptions=[s1, s2])
 
-    def on_interface(self, msg):
+    def on_interface(self, raw):
         self.started = True
-        k = int(msg.k)
-        rec = (as_np(msg.displacement), as_np(msg.velocity))
+        d = self.ic_codec.decode(raw)
+        k = d["k"]
+        rec = (d["displacement"].copy(), d["velocity"].copy())
         self.iface[k] = rec
         self.latest_iface = rec
         self.process()
 
-    def on_command(self, msg):
-        k = int(msg.k)
+    def on_command(self, raw):
+        d = self.dc_codec.decode(raw)
+        k = d["k"]
         if k <= self.k_done:
             return  # a repeated command (e.g. the controller's 0 A on a fault): already stepped
-        if msg.mode == M.DamperCommand.MODE_VOLTAGE:
-            self.cmds[k] = (None, as_np(msg.voltage))
+        if d["mode"] == M.DamperCommand.MODE_VOLTAGE:
+            self.cmds[k] = (None, d["voltage"].copy())
         else:
-            self.cmds[k] = (as_np(msg.current), None)
+            self.cmds[k] = (d["current"].copy(), None)
         self.process()
 
     def process(self):
@@ -80,14 +85,8 @@ class DamperPlantNode(RthsNode):
     def step(self, k, rec, cmd):
         t0 = time.perf_counter()
         m = self.plant.step(k, rec[0], rec[1], current_cmd=cmd[0], voltage_cmd=cmd[1])
-        out = self.msg
-        out.k = k
-        out.force = f64(m.force)
-        out.displacement = f64(m.displacement)
-        out.current = f64(m.current)
-        out.status = m.status.codes.tolist()
-        stamp(out.header)
-        self.pub.publish(out)
+        self.pub.publish(self.dm_codec.encode(time.time_ns(), k, force=m.force, displacement=m.displacement,
+                                              current=m.current, status=m.status.codes))
         self.k_done = k
         if k % 256 == 0:
             self.heartbeat(k, compute_time=time.perf_counter() - t0)
