@@ -62,6 +62,26 @@ def plot_run(result, metrics: dict, outdir) -> list:
     fig.savefig(p, dpi=120)
     plt.close(fig)
     paths.append(p)
+    if "current" in (result.extras or {}):
+        # controlled modes (controller package): force and current of the first and last damper
+        nd = result.forces.shape[1]
+        fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+        for j in sorted({0, nd - 1}):
+            axes[0].plot(result.t, result.forces[:, j] / 1e3, lw=1.1, label=f"damper {j}")
+            axes[1].plot(result.t, result.extras["current"][:, j], lw=1.1, label=f"damper {j} coil")
+            axes[1].plot(result.t, result.extras["current_cmd"][:, j], lw=0.7, ls="--", label=f"damper {j} command")
+        axes[0].set_ylabel("force (kN, tension +)")
+        axes[1].set_ylabel("current (A)")
+        axes[1].set_xlabel("time (s)")
+        axes[0].set_title(f"Damper forces and currents ({result.control})")
+        for a in axes:
+            a.grid(alpha=0.3)
+            a.legend(fontsize=8)
+        fig.tight_layout()
+        p = out / "damper_force_current.png"
+        fig.savefig(p, dpi=120)
+        plt.close(fig)
+        paths.append(p)
     return paths
 
 
@@ -94,6 +114,12 @@ def run(args) -> int:
         f"{metrics['x_of_max_strain_range_m']:.2f} m; midspan {metrics['midspan_strain_range_ue']:.2f} ue; "
         f"peak midspan displacement {metrics['peak_midspan_displacement_m'] * 1e3:.3f} mm"
     )
+    if args.control != "uncontrolled":
+        res = metrics.get("residual_strain_after_exit_ue")
+        say(f"{args.control}: peak damper force {max(metrics['peak_force_kN']):.2f} kN, peak coil current "
+            f"{max(metrics['peak_current_A']):.2f} A, residual strain after exit "
+            f"{'-' if res is None else f'{res:.3f}'} ue" + ("; PLANT TRIPPED: " + "; ".join(metrics["plant_messages"])
+                                                            if metrics.get("plant_tripped") else ""))
     if args.plot:
         for p in plot_run(result, metrics, args.plot):
             say(f"plot written: {p}")

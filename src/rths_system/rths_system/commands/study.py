@@ -48,6 +48,9 @@ def add_arguments(parser) -> None:
                         help="override a scenario field (repeatable; applied after the study's own settings)")
     parser.add_argument("--rig", action="store_true",
                         help="keep the scenario's actuator and brace (RTHS rig) instead of the pure-simulation settings")
+    parser.add_argument("--search", action="store_true",
+                        help="also sweep the semiactive controller weights one at a time around the scenario's "
+                             "(SEARCH_GRID) and record every result under 'search' in the JSON")
     parser.add_argument("--model", choices=("beam", "fe"), default="beam", help="bridge model (default: beam)")
     parser.add_argument("--no-cache", action="store_true", help="do not read or write the artifact cache")
 
@@ -56,17 +59,28 @@ def _fmt(x, nd=1):
     return "-" if x is None else f"{x:.{nd}f}"
 
 
-def free_vibration_peak_to_peak(result, t_exit: float | None, midspan_index: int) -> float | None:
-    """Peak-to-peak midspan strain (microstrain) after the last axle has left."""
+def free_vibration_peak_to_peak(result, t_exit: float | None, midspan_index: int, f1_hz: float | None):
+    """Peak-to-peak (microstrain) of the midspan free vibration after the last axle has left.
+
+    The strain after the exit is the sum of a slow return to zero (fast for the uncontrolled
+    bridge, slow when the dampers hold it) and the free vibration at the fundamental period
+    ``T1 = 1/f1``.  The slow part is removed by a centred moving average over ``T1``; the
+    peak-to-peak of the rest is taken where the whole window lies after the exit.
+    """
     import numpy as np
 
-    if t_exit is None:
+    if t_exit is None or not f1_hz:
         return None
-    sel = result.t >= t_exit
-    if not np.any(sel):
+    dt = float(result.t[1] - result.t[0])
+    w = max(1, int(round(1.0 / (f1_hz * dt))))
+    sel = np.flatnonzero(result.t >= t_exit)
+    if sel.size < 2 * w:
         return None
     y = result.y[sel, midspan_index]
-    return float((y.max() - y.min()) * 1e6)
+    trend = np.convolve(y, np.ones(w) / w, mode="valid")  # trend[i] = mean(y[i : i + w])
+    h = w // 2
+    osc = y[h : h + trend.size] - trend
+    return float((osc.max() - osc.min()) * 1e6)
 
 
 def table_markdown(modes: dict) -> str:
@@ -87,7 +101,7 @@ def table_markdown(modes: dict) -> str:
     row("reduction of the max strain range", "reduction", "27 % (semiactive)", pct=True)
     row("midspan strain range (ue)", "midspan_strain_range_ue", "40 -> 32 (semiactive)")
     row("reduction of the midspan range", "midspan_reduction", "20 % (semiactive)", pct=True)
-    row("midspan free-vibration peak-to-peak after exit (ue)", "free_vibration_peak_to_peak_ue",
+    row("midspan free vibration after exit, peak-to-peak less the slow trend (ue)", "free_vibration_peak_to_peak_ue",
         "5 (uncontrolled); highly damped (controlled)", nd=2)
     row("residual strain after exit (ue, mean of the last 0.5 s)", "residual_strain_after_exit_ue",
         "ratcheting with passive-on (not quantified)", nd=2)
@@ -213,6 +227,52 @@ def plot_study(results: dict, modes: dict, outdir) -> list:
     return paths
 
 
+#: One-at-a-time sweep of the semiactive design around the scenario's controller section
+#: (``--search``).  Each entry: a controller field and the values tried.
+SEARCH_GRID = {
+    "force_weight": [1e-8, 1e-6, 1e-4, 1e-2, 1.0],
+    "output_weighting": ["sum", "each"],
+    "design_modes": [1, 3, 6],
+    "hold_band": [0.0, 0.1, 0.3],
+    "hold_band_N": [0.0, 50.0, 500.0],
+    "process_noise_kN": [1.0, 10.0, 100.0],
+}
+
+
+def weight_search(scenario, artifact, artifact_path, model="beam", progress=None) -> list:
+    """Semiactive runs for the one-at-a-time sweep of :data:`SEARCH_GRID`, best first.
+
+    Ranked by the max strain range over the length, then by the residual strain after exit.
+    """
+    from dataclasses import replace
+
+    from rths_system.closed_loop import run_closed_loop
+
+    say = progress or (lambda msg: None)
+    out = []
+    seen = set()
+    for field_name, values in SEARCH_GRID.items():
+        for v in values:
+            ctl = scenario.controller.from_dict({**scenario.controller.to_dict(), field_name: v})
+            key = tuple(sorted(ctl.to_dict().items()))
+            if key in seen:
+                continue
+            seen.add(key)
+            r = run_closed_loop(replace(scenario, controller=ctl), "semiactive", model=model,
+                                artifact=artifact, artifact_path=artifact_path)
+            m = r.metrics()
+            row = {"changed": {field_name: v},
+                   "max_strain_range_over_length_ue": m["max_strain_range_over_length_ue"],
+                   "midspan_strain_range_ue": m["midspan_strain_range_ue"],
+                   "residual_strain_after_exit_ue": m["residual_strain_after_exit_ue"],
+                   "semiactive_action_fractions": m.get("semiactive_action_fractions")}
+            out.append(row)
+            say(f"search {field_name}={v}: max strain range {row['max_strain_range_over_length_ue']:.3f} ue, "
+                f"residual {_fmt(row['residual_strain_after_exit_ue'], 3)} ue")
+    out.sort(key=lambda r: (r["max_strain_range_over_length_ue"], abs(r["residual_strain_after_exit_ue"] or 0.0)))
+    return out
+
+
 def run_study(scenario, model: str = "beam", cache: bool = True, progress=None):
     """(results by mode, per-mode JSON dicts): the four modes on one shared artifact."""
     import time
@@ -233,7 +293,8 @@ def run_study(scenario, model: str = "beam", cache: bool = True, progress=None):
         xg = js["grid_x_m"]
         i_mid = min(range(len(xg)), key=lambda i: abs(xg[i] - js["x_of_midspan_station_m"]))
         js["free_vibration_peak_to_peak_ue"] = free_vibration_peak_to_peak(
-            r, js.get("truck_exit_time_s"), grid_indices(r.output_names)[i_mid])
+            r, js.get("truck_exit_time_s"), grid_indices(r.output_names)[i_mid],
+            (js.get("natural_frequencies_hz") or [None])[0])
         results[m], modes[m] = r, js
         say(f"{m}: max strain range {js['max_strain_range_over_length_ue']:.2f} ue, midspan "
             f"{js['midspan_strain_range_ue']:.2f} ue, residual {_fmt(js['residual_strain_after_exit_ue'], 2)} ue "
@@ -260,6 +321,12 @@ def run(args) -> int:
     scenario = load_scenario(args.scenario, overrides)
     results, modes = run_study(scenario, args.model, cache=not args.no_cache, progress=say)
     table = table_markdown(modes)
+    search = None
+    if args.search:
+        from rths_system.closed_loop import prepare_artifact
+
+        art, path, _ = prepare_artifact(scenario, args.model, not args.no_cache)
+        search = weight_search(scenario, art, path, args.model, progress=say)
     doc = {
         "modes": modes,
         "report": REPORT,
@@ -267,6 +334,9 @@ def run(args) -> int:
         "settings": {"scenario": args.scenario, "overrides": overrides, "rig": bool(args.rig), "model": args.model,
                      "controller": scenario.controller.to_dict()},
     }
+    if search is not None:
+        doc["search"] = {"grid": SEARCH_GRID, "ranking": "max strain range, then |residual strain|",
+                         "results": search}
     if args.plot:
         paths = plot_study(results, modes, args.plot)
         tp = Path(args.plot) / "study_table.md"
