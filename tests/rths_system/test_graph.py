@@ -73,15 +73,16 @@ def test_lockstep_graph_equals_offline_simulation(tmp_path, layout, control, dur
 
 def test_bag_round_trip_and_side_files(tmp_path):
     out, bag = run_graph(tmp_path, control="passive-off", mode="lockstep", layout="composed", duration=0.25)
-    n = 256
+    meta = json.loads((bag / "rths_meta.json").read_text())
+    n = meta["n_steps"]
+    assert n == 257  # t = 0 .. 0.25 s inclusive at 1/1024 s
     msgs = read_bag(bag)
     for topic in ["/rths/truck_response", "/rths/interface_command", "/rths/sensors",
                   "/rths/damper_command", "/rths/damper_measurement"]:
         ks = sorted(int(m.k) for m in msgs[topic])
         assert ks == list(range(n)), topic
     assert "/rths/heartbeat" in msgs
-    meta = json.loads((bag / "rths_meta.json").read_text())
-    assert meta["n_steps"] == n and meta["mode"] == "lockstep" and meta["artifact_hash"]
+    assert meta["mode"] == "lockstep" and meta["artifact_hash"]
     scn = yaml.safe_load((bag / "scenario.yaml").read_text())
     assert scn["run"]["duration"] == 0.25
     mon = json.loads((bag / "monitor.json").read_text())
@@ -127,7 +128,7 @@ def test_killing_the_damper_node_is_detected_and_stops_cleanly(tmp_path, layout,
     ks_c, cur = by_k(msgs["/rths/damper_command"], "current")
     assert np.all(cur[-1] == 0.0)
     faults = [m for m in msgs["/rths/heartbeat"] if m.state == 2]
-    assert any(m.node == "truck_response" for m in faults)
+    assert any(m.node in ("truck_response", "controller") for m in faults)  # whoever noticed first
 
 
 def test_malformed_scenario_is_refused_before_any_node_starts(tmp_path):

@@ -17,6 +17,7 @@ Life cycle of a run (the same in both layouts and modes):
 from __future__ import annotations
 
 import array
+import gc
 import signal
 import time
 
@@ -196,6 +197,11 @@ def spin_until_finished(nodes, executor_kind: str = "events", timeout_s: float |
     for n in nodes:
         n._on_finished = check
     watch = nodes[0].create_timer(0.05, check)
+    # No cyclic-GC pauses inside the 1024 Hz loop: per-step objects die by reference counting.
+    gc.collect()
+    gc.freeze()
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
     try:
         while not done.done():
             ex.spin_until_future_complete(done, timeout_sec=1.0)
@@ -203,6 +209,9 @@ def spin_until_finished(nodes, executor_kind: str = "events", timeout_s: float |
         linger = Future()
         ex.spin_until_future_complete(linger, timeout_sec=linger_s)
     finally:
+        if gc_was_enabled:
+            gc.enable()
+        gc.unfreeze()
         watch.cancel()
         for n in nodes:
             if hasattr(n, "close"):

@@ -102,7 +102,7 @@ def plan_run(scenario_path, overrides, control, mode, layout, damper="sim", damp
     if validate_only:
         return None
     art, art_path, mm = prepare_artifact(scn, model=model, cache=True, progress=progress)
-    n_steps = art.n_steps if duration is None else min(art.n_steps, int(round(duration / art.dt)))
+    n_steps = art.n_steps  # --duration is the run.duration the artifact was built for
     run_dir = pathlib.Path(run_dir) if run_dir else pathlib.Path(os.environ.get("RTHS_ROOT", ".")) / ".cache" / "runs" / (bag.name + "-" + str(os.getpid()))
     run_dir.mkdir(parents=True, exist_ok=True)
     scenario_file = run_dir / "scenario.yaml"

@@ -22,7 +22,8 @@ from rths_bridge.artifact import Artifact
 from rths_bridge.convolution import ConvolutionEngine, InterfaceMap
 from rths_bridge.online import OnlineLayout
 from rths_common import topics
-from rths_common.node import RthsNode, as_np, f64, main_single, stamp
+from rths_common.cdr import layout
+from rths_common.node import RthsNode, main_single
 
 
 class ConvolutionNode(RthsNode):
@@ -43,12 +44,14 @@ class ConvolutionNode(RthsNode):
         self.stale_steps = 0
         self.y_t = np.zeros(self.layout.n)
         self.zero = np.zeros(n_in)
-        self.cmd = M.InterfaceCommand()
-        self.sens = M.SensorOutputs()
+        self.tr_codec = layout("TruckResponse")
+        self.dm_codec = layout("DamperMeasurement")
+        self.ic_codec = layout("InterfaceCommand")
+        self.so_codec = layout("SensorOutputs")
         self.cmd_pub = self.create_publisher(M.InterfaceCommand, topics.INTERFACE_COMMAND, self.qos)
         self.sens_pub = self.create_publisher(M.SensorOutputs, topics.SENSORS, self.qos)
-        s1 = self.create_subscription(M.TruckResponse, topics.TRUCK_RESPONSE, self.on_truck, self.qos)
-        s2 = self.create_subscription(M.DamperMeasurement, topics.DAMPER_MEASUREMENT, self.on_measurement, self.qos)
+        s1 = self.create_subscription(M.TruckResponse, topics.TRUCK_RESPONSE, self.on_truck, self.qos, raw=True)
+        s2 = self.create_subscription(M.DamperMeasurement, topics.DAMPER_MEASUREMENT, self.on_measurement, self.qos, raw=True)
         self.require_matched(publishers=[self.cmd_pub, self.sens_pub], subscriptions=[s1, s2])
 
     def force(self, k: int):
@@ -60,24 +63,25 @@ class ConvolutionNode(RthsNode):
             return f
         return None
 
-    def on_measurement(self, msg):
-        k = int(msg.k)
-        self.forces[k] = as_np(msg.force)
+    def on_measurement(self, raw):
+        d = self.dm_codec.decode(raw)
+        k = d["k"]
+        self.forces[k] = d["force"].copy()
         if k > self.latest_k:
             self.latest_k = k
             self.latest_f = self.forces[k]
         self.forces.pop(k - 3, None)
         self.process()
 
-    def on_truck(self, msg):
+    def on_truck(self, raw):
         self.started = True
-        self.pending.append(msg)
+        self.pending.append(self.tr_codec.decode(raw))
         self.process()
 
     def process(self):
         while self.pending:
             msg = self.pending[0]
-            k = int(msg.k)
+            k = msg["k"]
             f1 = self.force(k - 1)
             f2 = self.force(k - 2)
             if self.mode == "lockstep":
@@ -95,20 +99,11 @@ class ConvolutionNode(RthsNode):
     def step(self, msg, k, f_prev, f_prev2):
         t0 = time.perf_counter()
         lay = self.layout
-        y_t = lay.join(msg.displacement, msg.velocity, msg.strain, msg.extra, out=self.y_t)
+        y_t = lay.join(msg["displacement"], msg["velocity"], msg["strain"], msg["extra"], out=self.y_t)
         y = self.engine.step(k, f_prev, y_truck=y_t)
         disp, vel = self.imap.compute(y, f_prev, f_prev2)
-        cmd = self.cmd
-        cmd.k = k
-        cmd.displacement = f64(disp)
-        cmd.velocity = f64(vel)
-        stamp(cmd.header)
-        self.cmd_pub.publish(cmd)
-        sens = self.sens
-        sens.k = k
-        sens.strain = f64(y[lay.i_strain])
-        stamp(sens.header)
-        self.sens_pub.publish(sens)
+        self.cmd_pub.publish(self.ic_codec.encode(time.time_ns(), k, displacement=disp, velocity=vel))
+        self.sens_pub.publish(self.so_codec.encode(time.time_ns(), k, strain=y[lay.i_strain]))
         if k % 256 == 0:
             self.heartbeat(k, compute_time=time.perf_counter() - t0)
 

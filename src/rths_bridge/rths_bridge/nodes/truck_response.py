@@ -27,7 +27,8 @@ import rths_interfaces.msg as M
 from rths_bridge.artifact import Artifact
 from rths_bridge.online import OnlineLayout
 from rths_common import topics
-from rths_common.node import RthsNode, f64, main_single, stamp
+from rths_common.cdr import layout
+from rths_common.node import RthsNode, main_single
 
 STATE = M.StepHeartbeat
 
@@ -46,7 +47,7 @@ class TruckResponseNode(RthsNode):
         self.parts = self.layout.split_rows(yt[: self.n_steps])  # (disp, vel, strain, extra) arrays
         self.pub = self.create_publisher(M.TruckResponse, topics.TRUCK_RESPONSE, self.qos)
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
-        self.meas_sub = self.create_subscription(M.DamperMeasurement, topics.DAMPER_MEASUREMENT, self.on_measurement, self.qos)
+        self.meas_sub = self.create_subscription(M.DamperMeasurement, topics.DAMPER_MEASUREMENT, self.on_measurement, self.qos, raw=True)
         self.require_matched(publishers=[self.pub], subscriptions=[self.meas_sub])
         self.ready = set()
         self.k_next = 0  # next step to send
@@ -54,7 +55,7 @@ class TruckResponseNode(RthsNode):
         self.t_created = time.monotonic()
         self.t_progress = None
         self.t0_ns = None
-        self.msg = M.TruckResponse()
+        self.codec = layout("TruckResponse")
         self.clock = Clock()
         self.watchdog = self.create_timer(0.05, self.on_watchdog)
         self.pacer = None
@@ -79,16 +80,9 @@ class TruckResponseNode(RthsNode):
 
     # -- stepping ---------------------------------------------------------------------------
     def send(self, k: int) -> None:
-        msg = self.msg
         disp, vel, strain, extra = self.parts
-        msg.k = k
-        msg.last = k == self.n_steps - 1
-        msg.displacement = f64(disp[k])
-        msg.velocity = f64(vel[k])
-        msg.strain = f64(strain[k])
-        msg.extra = f64(extra[k])
-        stamp(msg.header)
-        self.pub.publish(msg)
+        self.pub.publish(self.codec.encode(time.time_ns(), k, last=k == self.n_steps - 1, displacement=disp[k],
+                                           velocity=vel[k], strain=strain[k], extra=extra[k]))
         t = k * self.dt
         self.clock.clock.sec = int(t)
         self.clock.clock.nanosec = int(round((t - int(t)) * 1e9))
@@ -104,8 +98,8 @@ class TruckResponseNode(RthsNode):
         if self.k_next >= self.n_steps and self.pacer is not None:
             self.pacer.cancel()
 
-    def on_measurement(self, msg):
-        k = int(msg.k)
+    def on_measurement(self, raw):
+        k = topics.peek_header_k(raw)[1]
         if k > self.k_meas:
             self.k_meas = k
             self.t_progress = time.monotonic()

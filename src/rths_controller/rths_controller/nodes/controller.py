@@ -23,7 +23,8 @@ import yaml
 import rths_interfaces.msg as M
 from rths_bridge.modal import ModalModel
 from rths_common import topics
-from rths_common.node import RthsNode, as_np, f64, main_single, stamp
+from rths_common.cdr import layout
+from rths_common.node import RthsNode, main_single
 from rths_controller.config import ControllerConfig
 from rths_controller.modes import make_controller
 
@@ -51,25 +52,28 @@ class ControllerNode(RthsNode):
         self.latest = (-1, np.zeros(self.n), np.zeros(self.n))
         self.pending = []
         self.zero = np.zeros(self.n)
-        self.cmd = M.DamperCommand()
-        self.cmd.mode = M.DamperCommand.MODE_CURRENT
+        self.so_codec = layout("SensorOutputs")
+        self.dm_codec = layout("DamperMeasurement")
+        self.dc_codec = layout("DamperCommand")
         self.pub = self.create_publisher(M.DamperCommand, topics.DAMPER_COMMAND, self.qos)
-        s1 = self.create_subscription(M.SensorOutputs, topics.SENSORS, self.on_sensors, self.qos)
-        s2 = self.create_subscription(M.DamperMeasurement, topics.DAMPER_MEASUREMENT, self.on_measurement, self.qos)
+        s1 = self.create_subscription(M.SensorOutputs, topics.SENSORS, self.on_sensors, self.qos, raw=True)
+        s2 = self.create_subscription(M.DamperMeasurement, topics.DAMPER_MEASUREMENT, self.on_measurement, self.qos, raw=True)
         self.require_matched(publishers=[self.pub], subscriptions=[s1, s2])
 
-    def on_measurement(self, msg):
-        k = int(msg.k)
-        rec = (as_np(msg.force), as_np(msg.current))
+    def on_measurement(self, raw):
+        d = self.dm_codec.decode(raw)
+        k = d["k"]
+        rec = (d["force"].copy(), d["current"].copy())
         self.meas[k] = rec
         self.meas.pop(k - 3, None)
         if k > self.latest[0]:
             self.latest = (k, *rec)
         self.process()
 
-    def on_sensors(self, msg):
+    def on_sensors(self, raw):
         self.started = True
-        self.pending.append((int(msg.k), as_np(msg.strain)))
+        d = self.so_codec.decode(raw)
+        self.pending.append((d["k"], d["strain"].copy()))
         self.process()
 
     def process(self):
@@ -94,11 +98,7 @@ class ControllerNode(RthsNode):
                 self.heartbeat(k, compute_time=time.perf_counter() - t0)
 
     def publish(self, k, currents):
-        cmd = self.cmd
-        cmd.k = int(k)
-        cmd.current = f64(currents)
-        stamp(cmd.header)
-        self.pub.publish(cmd)
+        self.pub.publish(self.dc_codec.encode(time.time_ns(), int(k), mode=M.DamperCommand.MODE_CURRENT, current=currents))
 
     def fault(self, k, k_last):
         self.get_logger().error(f"no damper measurement since step {k_last} (now {k}): commanding 0 A, FAULT")

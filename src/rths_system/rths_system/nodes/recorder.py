@@ -9,10 +9,12 @@ ends, by DONE, by a FAULT of any node, or by SIGINT/SIGTERM.
 
 from __future__ import annotations
 
+import collections
 import json
 import pathlib
 import shutil
 import sys
+import threading
 import time
 
 from rclpy.qos import QoSProfile
@@ -50,6 +52,9 @@ class RecorderNode(RthsNode):
         store = rths_typestore()
         self.writer = Writer(self.bag_path, version=9, storage_plugin=plugin)
         self.writer.open()
+        self._queue = collections.deque()
+        self._stop_writer = threading.Event()
+        self._writer_thread = threading.Thread(target=self._write_loop, name="bag-writer", daemon=True)
         self.counts = {}
         subs = []
         for topic, cls in _CLASSES.items():
@@ -62,19 +67,28 @@ class RecorderNode(RthsNode):
             shutil.copyfile(scenario_file, self.bag_path / "scenario.yaml")
         (self.bag_path / "rths_meta.json").write_text(json.dumps(json.loads(meta_json), indent=1))
         self._closed = False
+        self._writer_thread.start()
 
     def _make_cb(self, topic, conn):
-        writer = self.writer
+        q = self._queue
         counts = self.counts
         counts[topic] = 0
 
         def cb(raw: bytes):
-            if self._closed:
-                return
-            writer.write(conn, time.time_ns(), raw)
+            # The executor thread only queues (a few us); the writer thread does the mcap work.
+            q.append((conn, time.time_ns(), raw))
             counts[topic] += 1
 
         return cb
+
+    def _write_loop(self):
+        q, w = self._queue, self.writer
+        while True:
+            while q:
+                conn, t, raw = q.popleft()
+                w.write(conn, t, raw)
+            if self._stop_writer.wait(0.01) and not q:
+                return
 
     def on_stop(self, fault, source):
         if getattr(self, "_stopping", False):
@@ -90,6 +104,8 @@ class RecorderNode(RthsNode):
     def close(self):
         if not self._closed:
             self._closed = True
+            self._stop_writer.set()
+            self._writer_thread.join(30)
             self.writer.close()
             self.get_logger().info(f"bag {self.bag_path} closed: {sum(self.counts.values())} messages")
 
