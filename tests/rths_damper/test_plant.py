@@ -229,3 +229,20 @@ def test_bad_construction():
         Plant(PlantConfig(), 0, DT)
     with pytest.raises(ValueError, match="dt"):
         Plant(PlantConfig(), 1, -1.0)
+
+
+def test_scope_damper_keeps_checking_the_others():
+    cfg = PlantConfig().replace(limits={"interlock_scope": "damper"})
+    p = Plant(cfg, 2, DT)
+    m = p.step(0, 0.0, np.array([0.0, 0.6]))  # damper 1 trips on velocity
+    assert m.status.codes[1] == STATUS_INTERLOCK and m.status.codes[0] == STATUS_OK
+    m = p.step(1, 0.0, np.array([0.0, 0.0]))
+    assert m.status.codes[0] == STATUS_OK
+    m = p.step(2, 0.0, np.array([0.7, 0.0]))  # now damper 0 trips too
+    assert m.status.flags[0] & TRIP_VELOCITY and not m.status.flags[0] & TRIP_OTHER
+
+
+def test_wrong_command_shape_is_an_error():
+    p = Plant(PlantConfig(), 3, DT)
+    with pytest.raises(ValueError, match=r"shape \(3,\)"):
+        p.step(0, np.zeros(2), 0.0)

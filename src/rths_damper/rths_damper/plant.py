@@ -158,11 +158,15 @@ class Plant:
         note = 0 if k == self.k_next else NOTE_SEQUENCE
         self.k_next = int(k) + 1
         cmd = self._cmd  # (4, n): x_d, v_d, amplifier command, x_d rate
-        cmd[0] = displacement_cmd
-        cmd[1] = velocity_cmd
         use_current = current_cmd is not None
         has_amp = use_current or voltage_cmd is not None
-        cmd[2] = (current_cmd if use_current else voltage_cmd) if has_amp else 0.0
+        try:
+            cmd[0] = displacement_cmd
+            cmd[1] = velocity_cmd
+            cmd[2] = (current_cmd if use_current else voltage_cmd) if has_amp else 0.0
+        except (ValueError, TypeError) as exc:
+            raise ValueError(f"step: each command must be a number or an array of shape ({n},) "
+                             f"({exc})") from None
         x_d, v_d, amp_cmd = cmd[0], cmd[1], cmd[2]
         lim = self._lim
 
@@ -175,7 +179,8 @@ class Plant:
                 v_d[bad] = 0.0
                 amp_cmd[bad] = 0.0
         x_c = self.actuator.compensate(x_d, v_d)
-        if not self._latched:
+        free = None if not self._latched else ~self.tripped  # None: no damper tripped
+        if free is None or free.any():
             np.subtract(x_d, self._xd_prev, out=cmd[3])
             cmd[3] *= 1.0 / self.dt
             chk = self._chk
@@ -184,11 +189,13 @@ class Plant:
             chk[2] = v_d
             chk[3] = cmd[3]
             np.abs(chk, out=chk)
+            if free is not None:
+                chk[:, ~free] = 0.0
             peak = chk.max(axis=1)
             if peak[0] > lim.stroke_m or peak[1] > lim.stroke_m:
                 over = (chk[0] > lim.stroke_m) | (chk[1] > lim.stroke_m)
-                self._trip(over, TRIP_STROKE, f"stroke: |x_cmd| (or compensated) {max(peak[0], peak[1]):.4g} m "
-                                              f"> {lim.stroke_m} m")
+                self._trip(over, TRIP_STROKE, f"stroke: |x_cmd| (or compensated) "
+                                              f"{max(peak[0], peak[1]):.4g} m > {lim.stroke_m} m")
             if peak[2] > lim.velocity_m_per_s or peak[3] > lim.velocity_m_per_s:
                 fast = (chk[2] > lim.velocity_m_per_s) | (chk[3] > lim.velocity_m_per_s)
                 self._trip(fast, TRIP_VELOCITY,
