@@ -19,7 +19,7 @@ RTHS_TOPICS = {
     HEARTBEAT: "rths_interfaces/msg/StepHeartbeat",
 }
 
-QOS_DEPTH = 100  # 0.1 s of steps at 1024 Hz
+QOS_DEPTH = 1024  # 1 s of steps at 1024 Hz: a busy subscriber loses nothing in that time
 
 
 

@@ -76,7 +76,8 @@ def default_bag_name() -> str:
 
 
 def plan_run(scenario_path, overrides, control, mode, layout, damper="sim", damper_node="damper_plant",
-             duration=None, bag=None, model="beam", progress=print, run_dir=None, validate_only=False):
+             duration=None, bag=None, model="beam", progress=print, run_dir=None, validate_only=False,
+             fault_steps=100, fault_timeout_s=2.0):
     """Validate everything and write the run directory; start nothing.
 
     ``validate_only``: stop after validating the scenario and the arguments (returns None)."""
@@ -125,7 +126,9 @@ def plan_run(scenario_path, overrides, control, mode, layout, damper="sim", damp
         "scenario_source": None if scenario_path is None else str(scenario_path),
         "overrides": overrides,
     }
-    common = {"mode": mode}
+    if int(fault_steps) < 1 or not fault_timeout_s > 0:
+        raise ValueError("--fault-steps must be >= 1 and --fault-timeout > 0")
+    common = {"mode": mode, "fault_steps": int(fault_steps), "fault_timeout_s": float(fault_timeout_s)}
     params = {
         "truck_response": {**common, "artifact": art_path, "n_steps": n_steps, "wait_for": wait_for},
         "convolution": {**common, "artifact": art_path},

@@ -42,6 +42,7 @@ class ConvolutionNode(RthsNode):
         self.latest_f = np.zeros(n_in)
         self.pending = []  # truck responses waiting for their measurement (lockstep)
         self.stale_steps = 0
+        self.lost_steps = 0
         self.y_t = np.zeros(self.layout.n)
         self.zero = np.zeros(n_in)
         self.tr_codec = layout("TruckResponse")
@@ -94,7 +95,23 @@ class ConvolutionNode(RthsNode):
                 if f2 is None:
                     f2 = f1
             self.pending.pop(0)
-            self.step(msg, k, f1, f2)
+            if k < self.engine.next_k:
+                continue  # a duplicate of a step already done
+            if k > self.engine.next_k:
+                if self.mode == "lockstep":
+                    self.get_logger().error(f"truck response steps {self.engine.next_k}..{k - 1} never arrived: FAULT")
+                    self.finish(M.StepHeartbeat.STATE_FAULT, k)
+                    return
+                # realtime: advance the convolution through the lost steps with the latest force
+                while self.engine.next_k < k:
+                    self.engine.step(self.engine.next_k, self.latest_f)
+                    self.lost_steps += 1
+            try:
+                self.step(msg, k, f1, f2)
+            except ValueError as exc:
+                self.get_logger().error(f"step {k}: {exc}: FAULT")
+                self.finish(M.StepHeartbeat.STATE_FAULT, k)
+                return
 
     def step(self, msg, k, f_prev, f_prev2):
         t0 = time.perf_counter()
@@ -108,8 +125,9 @@ class ConvolutionNode(RthsNode):
             self.heartbeat(k, compute_time=time.perf_counter() - t0)
 
     def on_stop(self, fault, source):
-        if self.stale_steps:
-            self.get_logger().warn(f"{self.stale_steps} steps used a stale damper measurement")
+        if self.stale_steps or self.lost_steps:
+            self.get_logger().warn(f"{self.stale_steps} steps used a stale damper measurement, "
+                                   f"{self.lost_steps} truck-response steps were lost")
         super().on_stop(fault, source)
 
 

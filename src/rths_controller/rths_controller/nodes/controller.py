@@ -51,6 +51,8 @@ class ControllerNode(RthsNode):
         self.meas = {}  # k -> (force, current)
         self.latest = (-1, np.zeros(self.n), np.zeros(self.n))
         self.pending = []
+        self.k_next = 0
+        self.lost_steps = 0
         self.zero = np.zeros(self.n)
         self.so_codec = layout("SensorOutputs")
         self.dm_codec = layout("DamperMeasurement")
@@ -92,7 +94,19 @@ class ControllerNode(RthsNode):
                     return
             self.pending.pop(0)
             t0 = time.perf_counter()
+            if k < self.k_next:
+                continue  # a duplicate
+            if k > self.k_next:
+                if self.mode == "lockstep":
+                    self.get_logger().error(f"sensor steps {self.k_next}..{k - 1} never arrived: FAULT")
+                    self.fault(k, self.latest[0])
+                    return
+                while self.k_next < k:  # realtime: lost sensor samples, the estimator runs on
+                    self.ctrl.step(self.k_next, strains, f_prev, i_prev)
+                    self.k_next += 1
+                    self.lost_steps += 1
             currents = self.ctrl.step(k, strains, f_prev, i_prev)
+            self.k_next = k + 1
             self.publish(k, currents)
             if k % 256 == 0:
                 self.heartbeat(k, compute_time=time.perf_counter() - t0)
@@ -107,7 +121,7 @@ class ControllerNode(RthsNode):
 
     def on_stop(self, fault, source):
         if fault and self.n:
-            self.publish(self.ctrl._k_next if hasattr(self.ctrl, "_k_next") else 0, self.zero)
+            self.publish(self.k_next, self.zero)
         super().on_stop(fault, source)
 
 

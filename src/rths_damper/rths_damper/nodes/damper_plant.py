@@ -39,6 +39,8 @@ class DamperPlantNode(RthsNode):
         self.iface = {}
         self.cmds = {}
         self.latest_iface = None
+        self.last_cmd = (np.zeros(n), None)
+        self.lost_commands = 0
         self.k_done = -1
         self.ic_codec = layout("InterfaceCommand")
         self.dc_codec = layout("DamperCommand")
@@ -69,18 +71,32 @@ class DamperPlantNode(RthsNode):
         self.process()
 
     def process(self):
-        while True:
-            k = self.k_done + 1
-            cmd = self.cmds.get(k)
-            if cmd is None:
-                return
-            rec = self.iface.pop(k, None)
-            if rec is None:
-                if self.mode == "lockstep" or self.latest_iface is None:
+        if self.mode == "lockstep":
+            while True:
+                k = self.k_done + 1
+                cmd = self.cmds.get(k)
+                rec = self.iface.get(k)
+                if cmd is None or rec is None:
                     return
-                rec = self.latest_iface
-            del self.cmds[k]
+                del self.cmds[k], self.iface[k]
+                self.step(k, rec, cmd)
+        # realtime: step when the damper command of k arrives, with the latest interface command;
+        # a command lost on the way is replaced by the one before (counted)
+        if not self.cmds or self.latest_iface is None:
+            return
+        k_last = max(self.cmds)
+        cmd = None
+        for k in range(self.k_done + 1, k_last + 1):
+            got = self.cmds.pop(k, None)
+            if got is None:
+                self.lost_commands += 1
+                got = cmd if cmd is not None else self.last_cmd
+            cmd = got
+            rec = self.iface.pop(k, None) or self.latest_iface
             self.step(k, rec, cmd)
+        self.last_cmd = cmd
+        for k in [k for k in self.iface if k <= self.k_done]:
+            del self.iface[k]
 
     def step(self, k, rec, cmd):
         t0 = time.perf_counter()

@@ -19,6 +19,10 @@ def add_arguments(p):
     p.add_argument("--model", choices=("beam", "fe"), default="beam")
     p.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the scenario's run.duration)")
     p.add_argument("--bag", default=None, help="bag directory to create (default: bags/run-<time>)")
+    p.add_argument("--fault-steps", type=int, default=100,
+                   help="realtime: declare a fault when damper measurements are this many steps behind (default 100)")
+    p.add_argument("--fault-timeout", type=float, default=2.0,
+                   help="lockstep: declare a fault when no measurement arrives for this long, s (default 2)")
     p.add_argument("--json", default=None, help="write the run's outcome (exit codes, monitor summary) here")
 
 
@@ -33,13 +37,15 @@ def run(args) -> int:
     if not sandbox.in_sandbox():
         # Validate before anything starts, then re-run this very command inside the sandbox.
         plan_run(args.scenario, args.overrides, args.control, args.mode, args.layout, args.damper,
-                 args.damper_node, args.duration, args.bag, args.model, validate_only=True)
+                 args.damper_node, args.duration, args.bag, args.model, validate_only=True,
+                 fault_steps=args.fault_steps, fault_timeout_s=args.fault_timeout)
         if args.bag is None:  # fix the bag name once, so that the re-run writes where we say
             args.bag = default_bag_name()
             sys.argv += ["--bag", args.bag]
         sandbox.reexec_in_sandbox(["-m", "rths_system.cli", *sys.argv[1:]])
     plan = plan_run(args.scenario, args.overrides, args.control, args.mode, args.layout, args.damper,
-                    args.damper_node, args.duration, args.bag, args.model, progress=lambda m: None)
+                    args.damper_node, args.duration, args.bag, args.model, progress=lambda m: None,
+                    fault_steps=args.fault_steps, fault_timeout_s=args.fault_timeout)
     print(f"[rths] {plan.layout} / {plan.mode} / {plan.control}: {plan.n_steps} steps -> {plan.bag}", flush=True)
     outcome = run_plan(plan)
     print_run_summary(outcome)
