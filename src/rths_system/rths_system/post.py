@@ -180,6 +180,11 @@ def post_process(bag, params: FatigueParams | None = None, artifact=None, cache:
     fat["basis"] = "maximum strain range over the girder length (strain.grid*), each case its own maximum"
     fat["midspan"] = compare(mid_u, mid_c, params)
     fat["midspan"]["basis"] = "strain range at the grid station nearest midspan"
+    i_crit = int(np.argmax(env_u))
+    fat["same_station"] = compare(float(env_u[i_crit]), float(env_c[i_crit]), params)
+    fat["same_station"]["basis"] = (f"both cases at the station of the uncontrolled maximum, x = {xg[i_crit]:.3f} m "
+                                    "(one detail at a fixed place)")
+    fat["same_station"]["x_m"] = float(xg[i_crit])
     planned = bag.meta.get("n_steps")
     summary = {
         "bag": str(bag.path),
@@ -213,7 +218,19 @@ def post_process(bag, params: FatigueParams | None = None, artifact=None, cache:
 def format_table2(rows) -> str:
     """The Table-2-like comparison as text (mm for elongations, microstrain for strains)."""
     lines = [f"{'quantity':<22} {'unit':>4} {'uncontr.':>10} {'post':>10} {'RTHS':>10} {'effect %':>9} {'error %':>9}"]
+    keys = ("uncontrolled_peak", "controlled_post_peak", "controlled_rths_peak", "damper_effect_pct", "error_pct")
+    merged = []  # consecutive dampers with identical rows (dampers at one point) are shown once
     for r in rows:
+        if merged and r["unit"] == merged[-1][0]["unit"] and all(r[k] == merged[-1][0][k] for k in keys) \
+                and r["quantity"].startswith("damper") and merged[-1][0]["quantity"].startswith("damper"):
+            merged[-1][1].append(r["quantity"])
+        else:
+            merged.append((r, [r["quantity"]]))
+    for r, group in merged:
+        r = dict(r)
+        if len(group) > 1:
+            first, last = group[0].split(".", 1)[0], group[-1].split(".", 1)[0]
+            r["quantity"] = f"{first}-{last[len('damper'):]}.{group[0].split('.', 1)[1]}"
         sc, unit = (1e3, "mm") if r["unit"] == "m" else (UE, "ue")
 
         def v(x):

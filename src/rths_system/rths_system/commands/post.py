@@ -65,7 +65,9 @@ def run(args) -> int:
     def yrs(v):
         return "inf" if v is None else f"{v:,.1f}"
 
-    for label, fz in (("max over girder", s["fatigue"]), ("midspan", s["fatigue"]["midspan"])):
+    fat = s["fatigue"]
+    for label, fz in (("max over girder", fat), ("midspan", fat["midspan"]),
+                      (f"at x={fat['same_station']['x_m']:.2f} m", fat["same_station"])):
         ratio = fz["life_ratio"]
         print(f"fatigue life ({label}, category {params.category}): uncontrolled {yrs(fz['uncontrolled_years'])} y, "
               f"controlled {yrs(fz['controlled_years'])} y, ratio {'n/a' if ratio is None else f'{ratio:.3f}'}"
