@@ -131,6 +131,7 @@ def plot_study(results: dict, modes: dict, outdir) -> list:
     out.mkdir(parents=True, exist_ok=True)
     colors = {"uncontrolled": "k", "passive-off": "tab:blue", "passive-on": "tab:red", "semiactive": "tab:green"}
     styles = {"uncontrolled": "-", "passive-off": "--", "passive-on": "-.", "semiactive": "-"}
+    widths = {"uncontrolled": 1.2, "passive-off": 1.2, "passive-on": 2.6, "semiactive": 1.2}  # on-top visibility
     paths = []
     unc = modes["uncontrolled"]
     xg = np.asarray(unc["grid_x_m"])
@@ -142,7 +143,7 @@ def plot_study(results: dict, modes: dict, outdir) -> list:
     for m in MODES:
         r = results[m]
         g = grid_indices(r.output_names)
-        ax.plot(r.t, r.y[:, g[i_mid]] * 1e6, styles[m], color=colors[m], lw=1.2,
+        ax.plot(r.t, r.y[:, g[i_mid]] * 1e6, styles[m], color=colors[m], lw=widths[m],
                 label=f"{m} (range {modes[m]['midspan_strain_range_ue']:.1f})")
     if t_exit:
         ax.axvline(t_exit, color="0.5", lw=0.8, ls=":", label="last axle leaves")
@@ -212,7 +213,7 @@ def plot_study(results: dict, modes: dict, outdir) -> list:
     # Figure 10: strain range over the length
     fig, ax = plt.subplots(figsize=(8, 4))
     for m in MODES:
-        ax.plot(modes[m]["grid_x_m"], modes[m]["strain_range_envelope_ue"], styles[m], color=colors[m], lw=1.3,
+        ax.plot(modes[m]["grid_x_m"], modes[m]["strain_range_envelope_ue"], styles[m], color=colors[m], lw=widths[m],
                 label=f"{m} (max {modes[m]['max_strain_range_over_length_ue']:.1f})")
     ax.set_xlabel("x along the span (m)")
     ax.set_ylabel("strain range (microstrain)")
