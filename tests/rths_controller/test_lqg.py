@@ -141,3 +141,14 @@ def test_sensors_outside_the_span_refused():
 def test_design_refuses_wrong_damper_count(beam):
     with pytest.raises(ValueError, match="2 damper inputs, but 3 dampers"):
         design_lqg(beam, ControllerConfig(), DT, n_dampers=3)
+
+
+def test_line_mass_of_the_noise_model():
+    from rths_controller.lqg import line_mass_kg
+
+    model = beam_model()
+    assert line_mass_kg(model) == pytest.approx(11.7e3 * 23.05)
+    # without the beam's meta: from the midspan displacement of mode 1, exact for the beam
+    bare = beam_model()
+    object.__setattr__(bare, "meta", {"ctrl_x_m": bare.meta["ctrl_x_m"], "span_m": 23.05})
+    assert line_mass_kg(bare) == pytest.approx(11.7e3 * 23.05, rel=1e-12)

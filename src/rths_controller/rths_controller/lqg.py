@@ -165,20 +165,28 @@ def check_sensor_positions(model, sensor_names=SENSOR_NAMES) -> None:
 
 
 def line_mass_kg(model) -> float:
-    """The mass ``M_line`` of the process-noise model: ``meta["mass_kg"]`` if the model gives it,
-    else ``meta["bridge"]["mass_per_length"] * meta["span_m"]`` (the beam), else 1 kg (modes
-    normalised to unit modal mass with no known line mass: the noise is then per unit modal mass).
+    """The mass ``M_line`` of the process-noise model.
+
+    In order: ``meta["mass_kg"]``; ``meta["bridge"]["mass_per_length"] * meta["span_m"]`` (the
+    beam); ``2 / phi_1(L/2)^2`` from the ``midspan.displacement`` output row of the lowest mode
+    (exact for a uniform simply supported line, ``phi_1(L/2)^2 = 2 / (m L)``; the effective
+    girder-line mass of the FE model); else 1 kg (noise per unit modal mass).
     """
     meta = model.meta or {}
+    br = meta.get("bridge") or {}
+    span = meta.get("span_m", meta.get("length_m"))
+    mass = None
     if "mass_kg" in meta:
         mass = float(meta["mass_kg"])
-    else:
-        br = meta.get("bridge") or {}
-        span = meta.get("span_m", meta.get("length_m"))
-        if "mass_per_length" in br and span is not None:
-            mass = float(br["mass_per_length"]) * float(span)
-        else:
-            mass = 1.0
+    elif "mass_per_length" in br and span is not None:
+        mass = float(br["mass_per_length"]) * float(span)
+    elif "midspan.displacement" in model.output_names:
+        i0 = int(np.argmin(model.omega))
+        phi = float(model.output_q[model.output_names.index("midspan.displacement"), i0])
+        if phi != 0.0:
+            mass = 2.0 / phi**2
+    if mass is None:
+        mass = 1.0
     if not (np.isfinite(mass) and mass > 0):
         raise ValueError(f"bridge model meta: line mass must be > 0, got {mass}")
     return mass

@@ -84,7 +84,6 @@ def free_vibration_peak_to_peak(result, t_exit: float | None, midspan_index: int
 
 
 def table_markdown(modes: dict) -> str:
-    unc = modes["uncontrolled"]
     rows = [
         "| quantity | report | uncontrolled | passive-off | passive-on | semiactive |",
         "|---|---|---|---|---|---|",
@@ -111,7 +110,6 @@ def table_markdown(modes: dict) -> str:
     rows.append("| peak damper force (kN) | well below 200 | " + " | ".join(_fmt(peak_f[m]) for m in MODES) + " |")
     rows.append("| peak coil current (A) | 0 / 2.5 / up to 7.5 command | " + " | ".join(_fmt(peak_i[m], 2) for m in MODES) + " |")
     rows.append("| energy dissipated by all dampers (J) | - | " + " | ".join(_fmt(energy[m]) for m in MODES) + " |")
-    del unc
     return "\n".join(rows) + "\n"
 
 
