@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from bagtools import BagWriter, write_side_files, write_step
+from bagtools import DT_NS, T0_NS, BagWriter, write_side_files, write_step
 from rths_bridge.convolution import ConvolutionEngine, InterfaceMap
 from rths_bridge.metrics import strain_range_envelope
 from rths_bridge.online import OnlineLayout
@@ -50,8 +50,13 @@ def known_forces(art):
     return f
 
 
-def write_run(path, art, f, n_written=None, meta_extra=None, hash_=None, drop=()):
-    """A lockstep-like run bag: on-line outputs from the on-line engine driven by the known forces."""
+def write_run(path, art, f, n_written=None, meta_extra=None, hash_=None, drop=(), latency_ns=None):
+    """A run bag: on-line outputs from the on-line engine driven by the known forces.
+
+    With ``latency_ns`` (per step) the run is real-time-like: DamperMeasurement k arrives
+    latency_ns[k] after InterfaceCommand k was sent, and step k uses the latest measurement that had
+    arrived when InterfaceCommand k was sent (f[k-1] if on time), as the convolution node does.
+    Returns the on-line outputs y (n, n_online)."""
     online = list(art.online_outputs)
     eng = ConvolutionEngine(art, outputs=online)
     kb = art.meta["model"]["k_brace_N_per_m"]
@@ -62,18 +67,25 @@ def write_run(path, art, f, n_written=None, meta_extra=None, hash_=None, drop=()
     bw = BagWriter(path)
     n = art.n_steps if n_written is None else n_written
     zero = np.zeros(n_d)
+    lat = np.full(n, 300_000) if latency_ns is None else np.asarray(latency_ns)
+    t_ic = T0_NS + np.arange(n) * DT_NS + 20_000  # InterfaceCommand k's stamp (bagtools.write_step)
+    ys = np.zeros((n, len(online)))
     for k in range(n):
-        fp = f[k - 1] if k else zero
+        used = [m for m in range(k) if t_ic[m] + lat[m] <= t_ic[k]]  # measurements arrived before step k
+        fp = f[max(used)] if used else zero
         fp2 = f[k - 2] if k >= 2 else zero
         y = eng.step(k, fp)
+        ys[k] = y
         disp, vel = imap.compute(y, fp, fp2)
         write_step(bw, k, lay.split_rows(y_t_online[k]), disp, vel, y[lay.i_strain], np.full(n_d, 2.0), f[k],
-                   disp + 1e-6, np.full(n_d, 1.9), np.zeros(n_d, dtype=int), skip_measurement=k in drop)
+                   disp + 1e-6, np.full(n_d, 1.9), np.zeros(n_d, dtype=int), loop_latency_ns=int(lat[k]),
+                   skip_measurement=k in drop)
     bw.close()
     meta = {"artifact_hash": art.meta["model_hash"] if hash_ is None else hash_, "control": "semiactive",
             "mode": "lockstep", "layout": "composed", "model": "beam", "n_steps": art.n_steps, "dt": art.dt}
     meta.update(meta_extra or {})
     write_side_files(path, SCENARIO, meta)
+    return ys
 
 
 def test_post_equals_direct_batch_and_online(tmp_path, art):
@@ -131,6 +143,23 @@ def test_steps_without_measurement_hold_the_last_force(tmp_path, art):
     assert np.array_equal(res.forces, held)
     y_direct = ConvolutionEngine(art).batch(held)
     assert np.allclose(res.y_post, y_direct, rtol=0, atol=1e-12 * np.abs(y_direct).max())
+
+
+def test_realtime_online_side_is_reconstructed_with_the_force_it_used(tmp_path, art):
+    f = known_forces(art)
+    rng = np.random.default_rng(3)
+    lat = np.where(rng.uniform(size=200) < 0.3, 2_500_000, 300_000)  # 30 % of the measurements late
+    y_on = write_run(tmp_path / "b", art, f, n_written=200, meta_extra={"mode": "realtime"}, latency_ns=lat)
+    res = post_process(tmp_path / "b")
+    online = list(art.online_outputs)
+    for j in range(2):
+        ref = y_on[:, online.index(f"damper{j}.elongation")]
+        assert np.allclose(res.online[f"damper{j}.elongation"], ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    assert res.summary["online_stale_steps"] == int(np.count_nonzero(lat[:199] > DT_NS))
+    # post uses every step's own force, so it differs from the stale on-line loop, and says by how much
+    y_direct = ConvolutionEngine(art).batch(f[:200])
+    assert np.allclose(res.y_post, y_direct, rtol=0, atol=1e-12 * np.abs(y_direct).max())
+    assert max(r["rel_rms_diff"] for r in res.summary["table2"]) > 1e-6
 
 
 def test_hash_mismatch_is_refused(tmp_path, art):

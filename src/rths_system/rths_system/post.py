@@ -79,6 +79,35 @@ def _row(quantity, unit, unc, post, online):
     }
 
 
+def online_force_used(bag, n: int) -> tuple[np.ndarray, int]:
+    """(f_used (n, n_d), stale steps): the force the real-time convolution node used for step k.
+
+    That node uses ``f[k-1]`` when it has received it, else the latest measurement it has
+    (``rths_bridge`` convolution node).  Its receive times are not in the bag; the recorder's
+    (the bag's log times) stand in for them: ``f_used[k]`` is the force of the highest step whose
+    measurement the recorder had received before ``InterfaceCommand k``'s stamp (zeros if none)."""
+    m = bag.series(T.DAMPER_MEASUREMENT)
+    ic = bag.series(T.INTERFACE_COMMAND)
+    n_d = m.fields["force"].shape[1]
+    ks = np.flatnonzero(m.present[:n])
+    order = np.argsort(m.recv_ns[ks], kind="stable")
+    recv_sorted = m.recv_ns[ks][order]
+    k_latest = np.maximum.accumulate(ks[order]) if ks.size else ks
+    f_used = np.zeros((n, n_d))
+    stale = 0
+    for k in range(1, n):
+        if not ic.present[k]:
+            continue
+        i = int(np.searchsorted(recv_sorted, ic.stamp_ns[k], side="right")) - 1
+        if i < 0:
+            stale += 1
+            continue
+        kl = min(int(k_latest[i]), k - 1)
+        stale += kl != k - 1
+        f_used[k] = m.fields["force"][kl]
+    return f_used, int(stale)
+
+
 def load_artifact_for_bag(bag, cache: bool = True, progress=None, check_hash: bool = True):
     """(artifact, path) of the run's bridge model, rebuilt from the bag's scenario (cached)."""
     from rths_system.closed_loop import prepare_artifact
@@ -135,12 +164,20 @@ def post_process(bag, params: FatigueParams | None = None, artifact=None, cache:
     # on-line histories, like with like
     kb = meta.get("k_brace_N_per_m", [None] * n_d)
     inv_k = np.array([0.0 if v is None or not np.isfinite(float(v)) else 1.0 / float(v) for v in kb])
-    f_prev = np.vstack([np.zeros((1, n_d)), f[:-1]])
     online = {}
     rows = []
+    brace_force_source = "f[k-1] (lockstep: the on-line loop waited for it)"
+    n_stale = 0
     if T.INTERFACE_COMMAND in bag.steps:
-        cmd = bag.steps[T.INTERFACE_COMMAND]["displacement"][:n]
-        el_on = cmd + inv_k * f_prev
+        ic = bag.steps[T.INTERFACE_COMMAND]
+        if bag.meta.get("mode") == "realtime":
+            f_used, n_stale = online_force_used(bag, n)
+            brace_force_source = (f"estimated from the bag's receive times: the latest measurement received before "
+                                  f"InterfaceCommand k was sent ({n_stale} steps stale)")
+        else:
+            f_used = np.vstack([np.zeros((1, n_d)), f[:-1]])
+        cmd = ic["displacement"][:n]
+        el_on = cmd + inv_k * f_used
         for j in range(n_d):
             nm = f"damper{j}.elongation"
             i = names.index(nm)
@@ -198,6 +235,8 @@ def post_process(bag, params: FatigueParams | None = None, artifact=None, cache:
         "n_steps_planned": planned,
         "complete": bool(planned is None or n >= int(planned)),
         "steps_without_measurement": int((~measured).sum()),
+        "online_brace_force": brace_force_source,
+        "online_stale_steps": int(n_stale),
         "duration_s": float(n * artifact.dt),
         "recovered_bag": bool(bag.recovered),
         "table2": rows,
