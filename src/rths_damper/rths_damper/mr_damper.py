@@ -133,12 +133,17 @@ class TanhDamper:
         # motion at 2*ns+1 equally spaced points of the step (even ones are the sub-step nodes)
         w, dw, ddw = _hermite_weights(np.linspace(0.0, 1.0, 2 * ns + 1))
         scale = np.array([1.0, self.dt, 1.0, self.dt])
-        self._Wx = w * scale
-        self._Wv = dw * scale / self.dt
-        self._Wa = ddw * scale / self.dt**2
+        self._np = 2 * ns + 1
+        # x, xdot, xddot at those points = W_all @ [x_a, xdot_a, x_b, xdot_b]
+        self._Wall = np.vstack([w * scale, dw * scale / self.dt, ddw * scale / self.dt**2])
         self._motion = np.zeros((4, self.n))
-        self._coef = si_coefficients(self.config.m0_unit).T.copy()  # (5, 7)
-        self._pow = np.arange(5)
+        # polynomial rows in the order the integrator uses them:
+        #   K = k0 + k1, C = c0 + c1, f0, k1, c1, m0, Vref   (SI; columns i^0..i^4)
+        P = si_coefficients(self.config.m0_unit)
+        r = {name: P[j] for j, name in enumerate(PARAM_NAMES)}
+        self._coefR = np.array([r["k0"] + r["k1"], r["c0"] + r["c1"], r["f0"], r["k1"], r["c1"],
+                                r["m0"], r["Vref"]])
+        self._powc = np.arange(5)[:, None]
         self.x0 = np.zeros(self.n)
         self.v0 = np.zeros(self.n)
         self.force = np.zeros(self.n)
@@ -159,25 +164,21 @@ class TanhDamper:
         return table1_parameters(np.broadcast_to(np.asarray(current_A, float), (self.n,)),
                                  self.config)
 
-    def _param_rows(self, current_A: np.ndarray) -> np.ndarray:
-        cfg = self.config
-        i = np.minimum(np.maximum(np.abs(current_A), cfg.current_min_A), cfg.current_max_A)
-        return (i[:, None] ** self._pow) @ self._coef  # (n, 7)
-
     def advance(self, xa, va, xb, vb, current_A) -> np.ndarray:
         """Integrate one outer step; return the rod force at its end (N, tension positive)."""
+        cfg = self.config
         M = self._motion
         M[0], M[1], M[2], M[3] = xa, va, xb, vb
-        X = self._Wx @ M  # (2ns+1, n)
-        V = self._Wv @ M
-        p = self._param_rows(np.asarray(current_A, dtype=float))
-        k0, k1, c0, c1, m0, f0, vr = p.T
-        inv_m = 1.0 / m0
-        a = (k0 + k1) * inv_m  # stiffness / m0
-        b = (c0 + c1) * inv_m  # damping / m0
-        q = f0 * inv_m  # tanh amplitude / m0
-        ivr = 1.0 / vr
-        U = (k1 * X + c1 * V) * inv_m  # forcing / m0 at the 2ns+1 points
+        XVA = self._Wall @ M  # (3 (2ns+1), n)
+        npt = self._np
+        X, V, A = XVA[:npt], XVA[npt:2 * npt], XVA[2 * npt:]
+        i = np.minimum(np.maximum(np.abs(current_A), cfg.current_min_A), cfg.current_max_A)
+        P = self._coefR @ (i ** self._powc)  # (7, n): K, C, f0, k1, c1, m0, Vref
+        inv_m = 1.0 / P[5]
+        Q = P[:5] * inv_m  # a = K/m0, b = C/m0, q = f0/m0, k1/m0, c1/m0
+        a, b, q = Q[0], Q[1], Q[2]
+        ivr = 1.0 / P[6]
+        U = Q[3] * X + Q[4] * V  # forcing (k1 x + c1 xdot) / m0 at the 2ns+1 points
         scheme = self.config.scheme
         ns = self.config.substeps
         h = self.h
@@ -186,16 +187,17 @@ class TanhDamper:
             # W = I - g J = [[1, -g], [g a, 1 + g bj]];  W k = r  solved as
             #   kv = (r_v - g a r_x) / (1 + g bj + g^2 a),  kx = r_x + g kv
             g = self._GAMMA * h
-            gUt = (g * inv_m) * (k1 * V[0:-1:2] + c1 * (self._Wa[0:-1:2] @ M))  # g dF/dt
+            gUt = g * (Q[3] * V[0:-1:2] + Q[4] * A[0:-1:2])  # g d(forcing)/dt
             U1 = U[0:-1:2] + gUt  # stage-1 forcing incl. the time-derivative term
             U2 = U[2::2] - gUt  # stage-2 forcing
             ga = g * a
             gga_1 = 1.0 + g * ga
-            gqv = (g * q) * ivr
+            gb = g * b
+            gqv = g * ivr * q
             hh = 0.5 * h
             for m in range(ns):
                 th = np.tanh(v0 * ivr)
-                gbj = g * b + gqv * (1.0 - th * th)
+                gbj = gb + gqv * (1.0 - th * th)
                 idet = 1.0 / (gga_1 + gbj)
                 rv = U1[m] - a * x0 - b * v0 - q * th
                 kv = (rv - ga * v0) * idet
@@ -239,8 +241,8 @@ class TanhDamper:
             raise ValueError(f"plant.damper.scheme: unknown {scheme!r}")
         self.x0[:] = x0
         self.v0[:] = v0
-        np.multiply(k1, X[-1] - x0, out=self.force)
-        self.force += c1 * (V[-1] - v0)
+        np.multiply(P[3], X[-1] - x0, out=self.force)  # f = k1 (x - x0) + c1 (xdot - x0dot)
+        self.force += P[4] * (V[-1] - v0)
         return self.force
 
 

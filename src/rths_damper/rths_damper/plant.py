@@ -28,7 +28,7 @@ puts every damper in that state.  :meth:`Plant.safe_state` does the same on requ
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -66,8 +66,7 @@ def flag_names(flags: int) -> list[str]:
     return [name for bit, name in FLAG_NAMES.items() if flags & bit]
 
 
-@dataclass(frozen=True)
-class PlantStatus:
+class PlantStatus(NamedTuple):
     """Status of one step: ``codes`` (uint8, per damper, STATUS_*), ``flags`` (uint32, per
     damper, TRIP_* | NOTE_*), ``tripped`` (any latched trip) and ``messages`` (latched trip
     reasons, oldest first, human readable)."""
@@ -82,8 +81,9 @@ class PlantStatus:
         return not self.tripped
 
 
-@dataclass(frozen=True)
-class PlantMeasurement:
+class PlantMeasurement(NamedTuple):
+    """What the load cells, actuator position sensors and coil current sensors read (SI)."""
+
     force: np.ndarray  # N, per damper, tension positive
     displacement: np.ndarray  # m, measured actuator position
     current: np.ndarray  # A, coil current
@@ -211,7 +211,7 @@ class Plant:
             else:
                 tgt, clipped = self.coil.target_from_voltage(amp_cmd)
             self._target[:] = tgt
-            if clipped.any():
+            if (self._clip_peak(amp_cmd) if use_current else clipped.any()):
                 self._notes[:] = note
                 self._notes[clipped] |= NOTE_CLIPPED
                 note = -1
@@ -242,6 +242,10 @@ class Plant:
         return PlantMeasurement(force.copy(), act.position.copy(), i_end.copy(), status)
 
     # ---- internals --------------------------------------------------------------------------
+    def _clip_peak(self, amp_cmd: np.ndarray) -> bool:
+        lim = self.config.amplifier.current_limit_A
+        return bool(amp_cmd.max() > lim or amp_cmd.min() < -lim)
+
     def _trip(self, mask: np.ndarray, flag: int, message: str) -> None:
         before = self.tripped
         self._flags[mask] |= np.uint32(flag)
