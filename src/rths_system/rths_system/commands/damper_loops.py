@@ -7,7 +7,10 @@ All currents run side by side as dampers of one vectorised plant.
 
 JSON: ``loops`` (one entry per current: ``current_A``, ``peak_force_kN`` = largest |force| over
 the last cycle, ``energy_per_cycle_J`` = loop area  oint f dx  over the last cycle, and more),
-plus the run settings and the plant configuration used.
+plus the run settings and the plant configuration used.  Exit status 1 if the plant's interlock
+tripped (e.g. forces beyond the 200 kN limit at 25.4 mm and 2.5 A; raise it with
+``--set plant.limits.force_N=...``); the JSON is written either way, with the trip in
+``interlock``.
 """
 
 from __future__ import annotations
