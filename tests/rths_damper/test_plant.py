@@ -246,3 +246,25 @@ def test_wrong_command_shape_is_an_error():
     p = Plant(PlantConfig(), 3, DT)
     with pytest.raises(ValueError, match=r"shape \(3,\)"):
         p.step(0, np.zeros(2), 0.0)
+
+
+def test_overdrive_and_backdrive_through_the_plant():
+    # damper 0 plain 2.5 A, damper 1 over-driven at 7.5 A until its coil reaches 2.5 A
+    p = Plant(PlantConfig(), 2, DT)
+    reached = [None, None]
+    for k in range(1024):
+        cmd = np.array([2.5, 7.5 if p.coil.current[1] < 2.5 else 2.5])
+        m = p.step(k, 0.0, 0.0, current_cmd=cmd)
+        for j in range(2):
+            if reached[j] is None and abs(m.current[j] - 2.5) <= 0.025:
+                reached[j] = k
+    assert reached[1] < reached[0]
+    # back-drive: -5 V input (bipolar range) vs 0 V, from 2.5 A
+    fall = [None, None]
+    for k in range(1024, 2048):
+        m = p.step(k, 0.0, 0.0, voltage_cmd=np.array([0.0, -5.0 if p.coil.current[1] > 0 else 0.0]))
+        for j in range(2):
+            if fall[j] is None and m.current[j] < 0.025:
+                fall[j] = k
+    assert fall[1] < fall[0]
+    assert np.all(m.current >= -1e-12)
