@@ -109,6 +109,7 @@ def test_post_equals_direct_batch_and_online(tmp_path, art):
     i0 = names.index("damper0.elongation")
     assert rows["damper0.elongation"]["uncontrolled_peak"] == pytest.approx(np.abs(art.y_truck[:, i0]).max())
     assert rows["damper0.elongation"]["controlled_post_peak"] == pytest.approx(np.abs(y_direct[:, i0]).max())
+    assert rows["damper0.elongation"]["controlled_post_range"] == pytest.approx(np.ptp(y_direct[:, i0]))
     po, pu = rows["damper0.elongation"]["controlled_rths_peak"], rows["damper0.elongation"]["uncontrolled_peak"]
     assert rows["damper0.elongation"]["damper_effect_pct"] == pytest.approx(100 * (po - pu) / pu)
     # strain range and fatigue from the strain grid

@@ -56,6 +56,12 @@ def _peak(x) -> float:
     return float(np.max(np.abs(x))) if x.size else float("nan")
 
 
+def _range(x) -> float:
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    return float(x.max() - x.min()) if x.size else float("nan")
+
+
 def _pct(a, b):
     return float(100.0 * (a - b) / b) if b not in (0.0,) and np.isfinite(b) and np.isfinite(a) else None
 
@@ -73,6 +79,9 @@ def _row(quantity, unit, unc, post, online):
         "controlled_rths_peak": po,
         "damper_effect_pct": _pct(po, pu),  # RTHS vs uncontrolled (report Table 2, *)
         "error_pct": _pct(po, pp),  # RTHS vs post-processed (report Table 2, **)
+        "uncontrolled_range": _range(unc),  # max - min over the run
+        "controlled_post_range": _range(post),
+        "controlled_rths_range": _range(online),
         "max_abs_diff": float(np.max(np.abs(d))) if d.size else None,
         "rel_rms_diff": float(np.sqrt(np.mean(d ** 2)) / scale) if d.size and scale > 0 else None,
         "steps_compared": int(ok.sum()),
