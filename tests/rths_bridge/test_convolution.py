@@ -105,4 +105,15 @@ def test_interface_map_subtracts_brace_elongation():
     y = np.array([1e-3, 2e-3, 3e-3, 4e-3])
     d, v = im.compute(y, np.array([2e4, 5.0]), np.array([1e4, 1.0]))
     assert np.allclose(d, [1e-3 - 2e4 / 2e8, 3e-3])
+    assert np.allclose(v, [2e-3, 4e-3])  # default: the bridge-point rate (see InterfaceMap)
+    im = InterfaceMap(names, [2e8, None], dt=0.5, brace_rate=True)
+    d, v = im.compute(y, np.array([2e4, 5.0]), np.array([1e4, 1.0]))
     assert np.allclose(v, [2e-3 - (1e4 / 2e8) / 0.5, 4e-3])
+
+
+def test_brace_rate_differencing_is_the_unstable_recursion_it_is_documented_to_be():
+    """f[k] = -a (f[k-1] - f[k-2]) with a = c1 / (k_brace dt): a root outside the unit circle."""
+    c1 = 35.67e-2 * 1e6  # Table 1 c1 at 0 A: kN s/mm -> N s/m
+    a = c1 / (6.567e8 / 1024.0)
+    roots = np.roots([1.0, a, -a])
+    assert a > 0.5 and np.max(np.abs(roots)) > 1.05

@@ -25,15 +25,13 @@ def test_step_loop_matches_direct_simulation_with_brace():
                            run=RunConfig(duration=1.2))
     art = build_artifact(model, ex)
     kb = np.array(model.meta["k_brace_N_per_m"])
-    c = 2e5  # c / (k_brace dt) ~ 0.3: the explicit test law stays stable
+    c = 2e5
     f, y_on, names = step_loop(art, ViscousLoop(c), kb)
     iv = [model.output_names.index(f"damper{j}.elongation_rate") for j in range(2)]
     hist = {}
 
-    def force(k, y):
-        fp = hist.get(k - 1, np.zeros(2))
-        fp2 = hist.get(k - 2, np.zeros(2))
-        hist[k] = c * (y[iv] - (fp - fp2) / (kb * ex.dt))
+    def force(k, y):  # the velocity command is the bridge-point rate (InterfaceMap's default)
+        hist[k] = c * y[iv]
         return hist[k]
 
     y_ref, f_ref = simulate(model, ex, force=force)

@@ -153,12 +153,17 @@ class InterfaceMap:
     """The interface command of ARCHITECTURE step 2 from the engine's outputs.
 
     Damper j's commanded displacement is the bridge-point elongation along its axis less the
-    brace elongation ``f_j[k-1] / k_brace_j``; the commanded velocity is the elongation rate less
-    the brace elongation rate, taken as the backward difference ``(f_j[k-1] - f_j[k-2]) /
-    (k_brace_j dt)``.  ``k_brace = inf`` (or None) means a rigid brace.  No allocation per call.
+    brace elongation ``f_j[k-1] / k_brace_j`` (the brace is part of the numerical substructure;
+    the explicit one-step lag is stable because k_damper / k_brace << 1).  The commanded velocity
+    is the bridge-point elongation rate.  Subtracting the brace elongation *rate* too, as the
+    backward difference ``(f_j[k-1] - f_j[k-2]) / (k_brace_j dt)`` (``brace_rate=True``), is
+    unstable with the dampers' viscous branch: the force recursion f[k] ~ -a (f[k-1] - f[k-2])
+    with a = c1 / (k_brace dt) ~ 0.56 at 0 A has a root at z ~ -1.08 (a 512 Hz oscillation that
+    grows until the velocity interlock trips), so it is off by default and kept only to show this.
+    ``k_brace = inf`` (or None) means a rigid brace.  No allocation per call.
     """
 
-    def __init__(self, output_names, k_brace, dt: float):
+    def __init__(self, output_names, k_brace, dt: float, brace_rate: bool = False):
         names = list(output_names)
         n = len(k_brace)
         self.n_dampers = n
@@ -167,6 +172,7 @@ class InterfaceMap:
         kb = np.array([np.inf if k is None else float(k) for k in k_brace])
         self.inv_k = np.where(np.isfinite(kb), 1.0 / kb, 0.0)
         self.dt = float(dt)
+        self.brace_rate = bool(brace_rate)
         self.disp = np.zeros(n)
         self.vel = np.zeros(n)
 
@@ -175,5 +181,6 @@ class InterfaceMap:
         np.take(y, self.i_disp, out=self.disp)
         np.take(y, self.i_vel, out=self.vel)
         self.disp -= self.inv_k * f_prev
-        self.vel -= self.inv_k * (f_prev - f_prev2) / self.dt
+        if self.brace_rate:
+            self.vel -= self.inv_k * (f_prev - f_prev2) / self.dt
         return self.disp, self.vel
