@@ -67,7 +67,7 @@ plant:
   actuator:
     model: servo
     delay_s: 0.005
-    natural_frequency_Hz: 20.0
+    natural_frequency_Hz: 40.0
     damping_ratio: 0.7
     compensation: inverse
     compensation_delay_s: -1.0

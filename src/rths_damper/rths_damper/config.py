@@ -274,11 +274,13 @@ class ActuatorConfig:
     """Displacement-controlled servo-hydraulic actuator (assumed typical large-scale values).
 
     ``servo``: x_m(s)/x_c(s) = exp(-s delay) wn^2 / (s^2 + 2 zeta wn s + wn^2), the command
-    first-order-held between steps; low-frequency lag ~ delay + 2 zeta/wn (16.1 ms by default).
+    first-order-held between steps; low-frequency lag ~ delay + 2 zeta/wn (10.6 ms by default).
     ``ideal``: the measured motion is the command (cubic Hermite between steps).
 
       delay_s: pure transport delay (servo-valve, controller, 5 ms assumed).
-      natural_frequency_Hz: 20 Hz, damping_ratio: 0.7 (closed displacement loop, assumed).
+      natural_frequency_Hz: 40 Hz, damping_ratio: 0.7 (closed displacement loop, assumed; with
+        20 Hz the compensated RTHS loop of the default beam goes unstable with stiff dampers:
+        docs/damper.md section 5).
       compensation: ``inverse`` (default; inverse compensation of Chen and Ricles 2009,
         x_c[k] = a x_d[k] - (a - 1) x_d[k-1] with a = 1 + compensation_delay_s/dt), ``velocity``
         (first-order polynomial extrapolation x_d + tau v_d with the velocity command), ``none``.
@@ -288,7 +290,7 @@ class ActuatorConfig:
 
     model: str = "servo"
     delay_s: float = 0.005
-    natural_frequency_Hz: float = 20.0
+    natural_frequency_Hz: float = 40.0
     damping_ratio: float = 0.7
     compensation: str = "inverse"
     compensation_delay_s: float = -1.0
