@@ -41,9 +41,9 @@ class TopicStats:
     ks: list = field(default_factory=list)
 
     def add(self, k: int, stamp_ns: int, recv_ns: int) -> None:
-        self.ks.append(int(k))
-        self.recv_ns.append(int(recv_ns))
-        self.latency_ns.append(int(recv_ns) - int(stamp_ns))
+        self.ks.append(k)
+        self.recv_ns.append(recv_ns)
+        self.latency_ns.append(recv_ns - stamp_ns)
 
     def step_bookkeeping(self, first_k: int | None = None, last_k: int | None = None) -> dict:
         """Dropped / duplicated / out-of-order step indices seen on this topic."""
@@ -93,16 +93,20 @@ class LatencyMonitor:
         self.loop_ns: dict[int, int] = {}
 
     def on_message(self, topic: str, k: int, stamp_ns: int, recv_ns: int, msgtype: str = "") -> None:
+        """One arrival (ints: step index, header stamp and receive time in ns); cheap, per message."""
         st = self.topics.get(topic)
         if st is None:
             st = self.topics[topic] = TopicStats(topic, msgtype)
-        st.add(k, stamp_ns, recv_ns)
+        st.ks.append(k)
+        st.recv_ns.append(recv_ns)
+        st.latency_ns.append(recv_ns - stamp_ns)
         if topic == INTERFACE_TOPIC:
-            self._iface_stamp.setdefault(int(k), int(stamp_ns))
+            if k not in self._iface_stamp:
+                self._iface_stamp[k] = stamp_ns
         elif topic == MEASUREMENT_TOPIC:
-            t0 = self._iface_stamp.get(int(k))
-            if t0 is not None and int(k) not in self.loop_ns:
-                self.loop_ns[int(k)] = int(recv_ns) - t0
+            t0 = self._iface_stamp.get(k)
+            if t0 is not None and k not in self.loop_ns:
+                self.loop_ns[k] = recv_ns - t0
 
     def loop_summary(self) -> dict:
         lat = np.fromiter(self.loop_ns.values(), dtype=np.int64, count=len(self.loop_ns))

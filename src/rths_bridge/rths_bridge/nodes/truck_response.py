@@ -47,6 +47,7 @@ class TruckResponseNode(RthsNode):
         self.parts = self.layout.split_rows(yt[: self.n_steps])  # (disp, vel, strain, extra) arrays
         self.pub = self.create_publisher(M.TruckResponse, topics.TRUCK_RESPONSE, self.qos)
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+        # Lockstep paces on the measurements; realtime paces on the clock and watches them for faults.
         self.meas_sub = self.create_subscription(M.DamperMeasurement, topics.DAMPER_MEASUREMENT, self.on_measurement, self.qos, raw=True)
         self.require_matched(publishers=[self.pub], subscriptions=[self.meas_sub])
         self.ready = set()
