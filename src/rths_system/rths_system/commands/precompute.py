@@ -25,7 +25,7 @@ def run(args) -> int:
 
     from rths_bridge.artifact import cached_artifact
     from rths_bridge.models import build_model
-    from rths_system.scenario import load_scenario
+    from rths_system.scenario import load_mapping, load_scenario
 
     def say(msg):
         print(f"[precompute] {msg}", file=sys.stderr, flush=True)
@@ -35,6 +35,9 @@ def run(args) -> int:
         if args.model != "fe":
             raise ValueError("--mesh: only for --model fe")
         overrides.append(f"bridge.fe.mesh={args.mesh}")
+    if args.model == "fe" and "name" not in (load_mapping(args.scenario, overrides).get("truck") or {}):
+        # the FE model loads tire patches: default to the section-3.3 truck (fe helper's addition)
+        overrides.insert(0, "truck.name=section3")
     scenario = load_scenario(args.scenario, overrides)
     t0 = time.perf_counter()
     say(f"building model {args.model}")
@@ -48,6 +51,12 @@ def run(args) -> int:
     summary.update(path=str(path), n_steps=art.n_steps, n_outputs=len(art.output_names),
                    n_inputs=len(art.input_names), natural_frequencies_hz=art.meta["natural_frequencies_hz"][:10],
                    seconds=time.perf_counter() - t0)
+    if args.model == "fe":  # issue 7 contract keys (fe helper's addition)
+        info = model.meta.get("fe_info", {})
+        summary.update(dof=info.get("equations"), natural_frequencies_hz=model.frequencies_hz.tolist(),
+                       modes_kept=model.n_modes, cutoff_hz=info.get("cutoff_hz"), mesh=model.meta["fe"]["mesh"],
+                       nodes=info.get("nodes"), shell_elements=info.get("shell_elements"),
+                       basis_time_s=info.get("time_total_s"), wall_time_s=time.perf_counter() - t0)
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(summary, indent=1) + "\n")
