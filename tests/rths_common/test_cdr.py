@@ -24,6 +24,8 @@ def _values(name, n):
             vals[f] = True
         elif typ == "float64":
             vals[f] = 1.25e-5
+        elif typ == "uint64":
+            vals[f] = 2**35 + n
         elif typ == "string":
             vals[f] = "node" * (n % 3)
     return vals

@@ -32,6 +32,8 @@ def test_peek_matches_deserialised_header(name, frame_id):
             kw[f] = "x"
         elif f == "compute_time":
             kw[f] = 0.5
+        elif f == "stale_steps":
+            kw[f] = 7
         else:
             kw[f] = np.array([1.0, 2.0])
     raw = bytes(store.serialize_cdr(cls(**kw), type_name(name)))

@@ -31,6 +31,8 @@ def _fill(store, name, i):
             kw[fname] = "n"
         elif fname == "compute_time":
             kw[fname] = 1.25e-5
+        elif fname == "stale_steps":
+            kw[fname] = 2**33 + 1
         else:
             kw[fname] = np.array([1.0e-3 * (i + 1), -2.5, 7.0e4])
     return cls(**kw)

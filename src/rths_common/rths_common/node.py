@@ -80,6 +80,7 @@ class RthsNode(Node):
         self.executor_kind = self.declare_parameter("executor", "events").value
         self.qos = rths_qos()
         self.finished = False
+        self.k_last = 0
         self._on_finished = None
         self.final_state = None
         self.started = False
@@ -110,12 +111,16 @@ class RthsNode(Node):
             self.heartbeat(0, StepHeartbeat.STATE_READY)
 
     # -- heartbeats ------------------------------------------------------------------------
+    stale_steps = 0  # nodes that substitute late inputs (realtime) count them here
+
     def heartbeat(self, k: int, state: int = StepHeartbeat.STATE_RUNNING, compute_time: float = 0.0) -> None:
         hb = self._hb
         stamp(hb.header)
         hb.k = int(k)
+        self.k_last = max(self.k_last, hb.k)
         hb.state = int(state)
         hb.compute_time = float(compute_time)
+        hb.stale_steps = int(self.stale_steps)
         self.hb_pub.publish(hb)
 
     def _on_heartbeat(self, msg: StepHeartbeat) -> None:
@@ -131,8 +136,8 @@ class RthsNode(Node):
         """Hook for nodes that watch other nodes' heartbeats (truck_response, monitor)."""
 
     def on_stop(self, fault: bool, source: str) -> None:
-        """Another node ended the run; default: finish."""
-        self.finish(StepHeartbeat.STATE_FAULT if fault else StepHeartbeat.STATE_DONE, announce=False)
+        """Another node ended the run; default: finish, with a last heartbeat (counts for the monitor)."""
+        self.finish(StepHeartbeat.STATE_FAULT if fault else StepHeartbeat.STATE_DONE, announce=True)
 
     def finish(self, state: int, k: int = 0, announce: bool = True) -> None:
         if self.finished:
@@ -140,7 +145,7 @@ class RthsNode(Node):
         self.final_state = state
         if announce:
             for _ in range(3):
-                self.heartbeat(k, state)
+                self.heartbeat(max(int(k), self.k_last), state)
         self.finished = True
         if self._on_finished is not None:
             self._on_finished()

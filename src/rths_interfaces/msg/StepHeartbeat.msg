@@ -9,3 +9,4 @@ uint64 k                     # last step index this node completed
 string node                  # node name
 uint8 state                  # STATE_*
 float64 compute_time         # s, time spent on step k inside the node's callback
+uint64 stale_steps           # realtime: steps so far that used a repeated input because the fresh one was late or lost

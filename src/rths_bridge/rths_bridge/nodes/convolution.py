@@ -106,6 +106,7 @@ class ConvolutionNode(RthsNode):
                 while self.engine.next_k < k:
                     self.engine.step(self.engine.next_k, self.latest_f)
                     self.lost_steps += 1
+                    self.stale_steps += 1
             try:
                 self.step(msg, k, f1, f2)
             except ValueError as exc:

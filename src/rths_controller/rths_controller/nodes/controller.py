@@ -92,6 +92,7 @@ class ControllerNode(RthsNode):
                 if k - k_last > self.fault_steps:
                     self.fault(k, k_last)
                     return
+                self.stale_steps += 1
             self.pending.pop(0)
             t0 = time.perf_counter()
             if k < self.k_next:
@@ -105,6 +106,7 @@ class ControllerNode(RthsNode):
                     self.ctrl.step(self.k_next, strains, f_prev, i_prev)
                     self.k_next += 1
                     self.lost_steps += 1
+                    self.stale_steps += 1
             currents = self.ctrl.step(k, strains, f_prev, i_prev)
             self.k_next = k + 1
             self.publish(k, currents)

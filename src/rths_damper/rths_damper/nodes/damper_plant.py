@@ -90,9 +90,13 @@ class DamperPlantNode(RthsNode):
             got = self.cmds.pop(k, None)
             if got is None:
                 self.lost_commands += 1
+                self.stale_steps += 1
                 got = cmd if cmd is not None else self.last_cmd
             cmd = got
-            rec = self.iface.pop(k, None) or self.latest_iface
+            rec = self.iface.pop(k, None)
+            if rec is None:
+                rec = self.latest_iface
+                self.stale_steps += 1
             self.step(k, rec, cmd)
         self.last_cmd = cmd
         for k in [k for k in self.iface if k <= self.k_done]:

@@ -53,6 +53,7 @@ class LatencyMonitorNode(RthsNode):
         self.create_subscription(M.StepHeartbeat, topics.HEARTBEAT, self._make_cb(topics.HEARTBEAT, topics.RTHS_TOPICS[topics.HEARTBEAT]), self.qos, raw=True)
         self.require_matched(subscriptions=subs)
         self.node_states = {}
+        self.node_stale = {}
         self.create_timer(period, self.publish_diagnostics)
 
     def _make_cb(self, topic, typename):
@@ -69,6 +70,7 @@ class LatencyMonitorNode(RthsNode):
 
     def on_heartbeat(self, msg):
         self.node_states[msg.node] = int(msg.state)
+        self.node_stale[msg.node] = max(self.node_stale.get(msg.node, 0), int(msg.stale_steps))
 
     def publish_diagnostics(self) -> None:
         s = self.core.summary()
@@ -106,6 +108,7 @@ class LatencyMonitorNode(RthsNode):
         s = self.core.summary()
         s["ended_by"] = {"node": source, "fault": bool(fault)}
         s["node_states"] = dict(self.node_states)
+        s["stale_steps"] = dict(self.node_stale)  # realtime: late inputs each node replaced by the last one
         if self.summary_path:
             p = pathlib.Path(self.summary_path)
             p.parent.mkdir(parents=True, exist_ok=True)
