@@ -41,7 +41,8 @@ class BagWriter:
         self.count += 1
 
     def heartbeat(self, k, node, state, stamp_ns):
-        self.write(T.HEARTBEAT, stamp_ns + 1000, stamp_ns=stamp_ns, k=k, node=node, state=state, compute_time=1e-5)
+        self.write(T.HEARTBEAT, stamp_ns + 1000, stamp_ns=stamp_ns, k=k, node=node, state=state, compute_time=1e-5,
+                   stale_steps=0)
 
     def close(self):
         self.w.close()
