@@ -15,70 +15,43 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from rths_common import fields as F
+
 from rths_bridge.trucks import TRUCKS, Truck, get_truck
 
 # ---------------------------------------------------------------------------- field helpers
 
 
+# The checks themselves live in rths_common.fields (one error style for every package); these
+# adapters keep the (where, name, value) form used throughout this module.
+
+
 def _fail(where: str, name: str, msg: str) -> ValueError:
-    return ValueError(f"{where}.{name}: {msg}" if where else f"{name}: {msg}")
+    return F.fail(F.join(where, name), msg)
 
 
 def as_float(where: str, name: str, value: Any) -> float:
-    if isinstance(value, bool) or value is None:
-        raise _fail(where, name, f"must be a number, got {value!r}")
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise _fail(where, name, f"must be a number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise _fail(where, name, f"must be finite, got {value!r}")
-    return x
+    return F.number(F.join(where, name), value)
 
 
 def as_pos(where: str, name: str, value: Any) -> float:
-    x = as_float(where, name, value)
-    if x <= 0:
-        raise _fail(where, name, f"must be > 0, got {value!r}")
-    return x
+    return F.positive(F.join(where, name), value)
 
 
 def as_int(where: str, name: str, value: Any, minimum: int | None = None) -> int:
-    if isinstance(value, bool) or value is None:
-        raise _fail(where, name, f"must be an integer, got {value!r}")
-    if isinstance(value, float) and value.is_integer():
-        value = int(value)
-    if not isinstance(value, (int, np.integer)):
-        raise _fail(where, name, f"must be an integer, got {value!r}")
-    if minimum is not None and value < minimum:
-        raise _fail(where, name, f"must be >= {minimum}, got {value!r}")
-    return int(value)
+    return F.integer(F.join(where, name), value, minimum)
 
 
 def as_bool(where: str, name: str, value: Any) -> bool:
-    if not isinstance(value, bool):
-        raise _fail(where, name, f"must be true or false, got {value!r}")
-    return value
+    return F.boolean(F.join(where, name), value)
 
 
 def as_floats(where: str, name: str, value: Any) -> tuple[float, ...]:
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        value = [value]
-    if not isinstance(value, (list, tuple)):
-        raise _fail(where, name, f"must be a list of numbers, got {value!r}")
-    return tuple(as_float(where, f"{name}[{i}]", v) for i, v in enumerate(value))
+    return F.numbers(F.join(where, name), value)
 
 
 def check_keys(where: str, mapping: Mapping[str, Any] | None, cls) -> dict:
-    if mapping is None:
-        return {}
-    if not isinstance(mapping, Mapping):
-        raise ValueError(f"{where}: must be a mapping, got {type(mapping).__name__}")
-    known = {f.name for f in fields(cls)}
-    for k in mapping:
-        if k not in known:
-            raise ValueError(f"{where}.{k}: unknown field (known: {', '.join(sorted(known))})")
-    return dict(mapping)
+    return F.known_keys(where, mapping, [f.name for f in fields(cls)])
 
 
 # ---------------------------------------------------------------------------- bridge (beam)

@@ -25,9 +25,10 @@ points squared so the weight does not depend on the grid density) or ``I / n_gri
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
 from typing import Any, Mapping
+
+from rths_common import fields as F
 
 MODES = ("uncontrolled", "passive-off", "passive-on", "semiactive")
 OUTPUT_WEIGHTINGS = ("sum", "each")
@@ -38,35 +39,15 @@ FORCE_SCALE = 1e3  # N per kN
 
 
 def _fail(where: str, name: str, msg: str) -> ValueError:
-    return ValueError(f"{where}.{name}: {msg}")
+    return F.fail(F.join(where, name), msg)
 
 
 def _as_float(where: str, name: str, value: Any) -> float:
-    if isinstance(value, bool):
-        raise _fail(where, name, f"must be a number, got {value!r}")
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise _fail(where, name, f"must be a number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise _fail(where, name, f"must be finite, got {value!r}")
-    return x
+    return F.number(F.join(where, name), value)
 
 
 def _as_int(where: str, name: str, value: Any) -> int:
-    if isinstance(value, bool):
-        raise _fail(where, name, f"must be an integer, got {value!r}")
-    if isinstance(value, float) and value.is_integer():
-        value = int(value)
-    if not isinstance(value, int):
-        try:
-            if isinstance(value, str) and value.strip().lstrip("+-").isdigit():
-                value = int(value)
-            else:
-                raise TypeError
-        except TypeError:
-            raise _fail(where, name, f"must be an integer, got {value!r}") from None
-    return int(value)
+    return F.integer(F.join(where, name), value)
 
 
 @dataclass(frozen=True)

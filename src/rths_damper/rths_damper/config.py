@@ -28,6 +28,8 @@ import math
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any, Mapping
 
+from rths_common import fields as F
+
 DAMPER_MODELS = ("table1",)
 M0_UNITS = ("kN*s^2/mm", "kg")
 DAMPER_SCHEMES = ("ros2", "backward-euler", "rk4", "forward-euler")
@@ -36,48 +38,14 @@ COMPENSATIONS = ("inverse", "velocity", "none")
 INTERLOCK_SCOPES = ("all", "damper")
 
 
-def _fail(where: str, msg: str) -> ValueError:
-    return ValueError(f"{where}: {msg}")
-
-
-def _as_float(where: str, value: Any) -> float:
-    if isinstance(value, bool):
-        raise _fail(where, f"must be a number, got {value!r}")
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise _fail(where, f"must be a number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise _fail(where, f"must be finite, got {value!r}")
-    return x
-
-
-def _as_int(where: str, value: Any) -> int:
-    if isinstance(value, bool):
-        raise _fail(where, f"must be an integer, got {value!r}")
-    if isinstance(value, float) and value.is_integer():
-        return int(value)
-    if isinstance(value, int):
-        return int(value)
-    if isinstance(value, str) and value.strip().lstrip("+-").isdigit():
-        return int(value)
-    raise _fail(where, f"must be an integer, got {value!r}")
-
-
-def _as_str(where: str, value: Any, choices: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in choices:
-        raise _fail(where, f"must be one of {', '.join(choices)}, got {value!r}")
-    return value
-
-
-def _positive(where: str, x: float) -> None:
-    if not x > 0:
-        raise _fail(where, f"must be > 0, got {x}")
-
-
-def _nonneg(where: str, x: float) -> None:
-    if not x >= 0:
-        raise _fail(where, f"must be >= 0, got {x}")
+# The checks live in rths_common.fields (one error style for every package); ``where`` is the
+# full dotted field name here.
+_fail = F.fail
+_as_float = F.number
+_as_int = F.integer
+_as_str = F.choice
+_positive = F.positive
+_nonneg = F.nonnegative
 
 
 def _build(cls, mapping: Mapping[str, Any] | None, where: str, converters: dict[str, Any]):
