@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from rths_bridge.kernels import check_dt, check_method, discretize, truck_response, truncated_kernels
-from rths_bridge.modal import ModalModel
+from rths_bridge.modal import ModalModel, index_of
 from rths_bridge.trucks import TruckExcitation
 
 FORMAT_VERSION = 1
@@ -134,13 +134,7 @@ class Artifact:
         return tuple(self.meta.get("online_outputs", self.output_names))
 
     def output_index(self, names) -> list[int]:
-        idx = []
-        for nm in names:
-            try:
-                idx.append(self.output_names.index(nm))
-            except ValueError:
-                raise KeyError(f"output {nm!r} is not an output of this artifact") from None
-        return idx
+        return index_of(self.output_names, names, "this artifact")
 
     # -- files --
     def save(self, path: str | Path) -> Path:

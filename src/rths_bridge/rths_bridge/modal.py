@@ -28,6 +28,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+def index_of(available, names, owner: str) -> list[int]:
+    """Indices of ``names`` in ``available``; a KeyError names the first missing output."""
+    pos = {n: i for i, n in enumerate(available)}
+    try:
+        return [pos[nm] for nm in names]
+    except KeyError as exc:
+        raise KeyError(f"output {exc.args[0]!r} is not an output of {owner}") from None
+
+
 def _finite(name: str, a: np.ndarray) -> None:
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name}: contains NaN or infinite values")
@@ -103,13 +112,7 @@ class ModalModel:
 
     def output_index(self, names) -> list[int]:
         """Indices of the named outputs; a clear error names a missing one."""
-        idx = []
-        for nm in names:
-            try:
-                idx.append(self.output_names.index(nm))
-            except ValueError:
-                raise KeyError(f"output {nm!r} is not an output of this model") from None
-        return idx
+        return index_of(self.output_names, names, "this model")
 
     def state_space(self):
         """Continuous state space (A, B, C, D) with state [q; q'] (2 n_modes), input u, output y."""
