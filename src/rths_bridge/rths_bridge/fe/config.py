@@ -79,6 +79,9 @@ class FEConfig:
     # the weight of a New Jersey barrier (~0.20 m^2 section -> 0.25 m), as report 3.2 describes.
     parapet_height_m: float = 0.81
     parapet_thickness_m: float = 0.25
+    # parapet stiffness as a fraction of the concrete modulus (1: fully structural; parapets with
+    # open contraction joints carry their weight but little bending: sensitivity in the docs)
+    parapet_modulus_factor: float = 1.0
     # cover plates (Figure 13, dimensions not in the text): 11 in x 1 in plates on the bottom
     # flange over the middle 60 % of the span (typical 1960s partial-length cover plate).
     cover_plate_width_m: float = 11.0 * IN

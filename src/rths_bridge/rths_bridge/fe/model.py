@@ -233,7 +233,7 @@ def build_mesh(cfg: FEConfig) -> FEMesh:
     td = cfg.deck_thickness_m
     mesh.sections = {
         "deck": (Ec, nuc, td, rc + cfg.deck_added_mass_kg_m2 / td),
-        "parapet": (Ec, nuc, cfg.parapet_thickness_m, rc),
+        "parapet": (Ec * max(cfg.parapet_modulus_factor, 1e-6), nuc, cfg.parapet_thickness_m, rc),
         "flange": (Es, nus, tf, rs),
         "flange_cp": (Es, nus, tf + cfg.cover_plate_thickness_m * cfg.cover_plate_width_m / bf, rs),
         "web": (Es, nus, tw, rs),
