@@ -33,25 +33,13 @@ from pathlib import Path
 import numpy as np
 
 from rths_bridge.kernels import check_dt, check_method, discretize, truck_response, truncated_kernels
-from rths_bridge.modal import ModalModel, index_of
+from rths_bridge.modal import ModalModel, index_of, jsonable
 from rths_bridge.trucks import TruckExcitation
 
 FORMAT_VERSION = 1
 
 
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, (np.floating, float)):
-        x = float(obj)
-        return x if np.isfinite(x) else None
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    return obj
+_jsonable = jsonable  # one implementation (rths_bridge.modal)
 
 
 def default_cache_dir() -> Path:

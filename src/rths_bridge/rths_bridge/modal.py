@@ -156,7 +156,7 @@ class ModalModel:
         if self.residual is not None:
             arrays["residual"] = self.residual
         head = {"input_names": list(self.input_names), "output_names": list(self.output_names),
-                "output_units": list(self.output_units), "meta": _jsonable(self.meta)}
+                "output_units": list(self.output_units), "meta": jsonable(self.meta)}
         with open(path, "wb") as fh:
             np.savez(fh, header_json=np.array(json.dumps(head)), **arrays)
         return path
@@ -174,14 +174,17 @@ class ModalModel:
                        residual=z["residual"] if "residual" in z.files else None, meta=head["meta"])
 
 
-def _jsonable(obj):
-    """Plain JSON types for model metadata (numpy arrays and scalars become lists and numbers)."""
+def jsonable(obj):
+    """Plain JSON types for model metadata: arrays become lists, numpy scalars numbers, non-finite None."""
     if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
+        return jsonable(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        x = float(obj)
+        return x if np.isfinite(x) else None
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
     return obj
