@@ -111,3 +111,42 @@ def test_kernels_reproduce_newmark_transient_under_damper_pulse(coarse):
         print(f"{nm}: kernels vs Newmark max error {100 * err:.2f} % of peak")
         assert err < 0.02, (nm, err)
         assert err <= np.abs(y0 - ref[nm]).max() / scale + 1e-12  # the residual never hurts
+
+
+def test_registry_model_matches_direct_static_solve_for_a_slow_truck(coarse, tmp_path, monkeypatch):
+    """End to end through ``rths_bridge.models.build_model('fe', ...)``: a truck crawling at 2 m/s
+    gives the quasi-static response, which must equal a direct static solve of the full model with
+    the truck where it is at the last step (time convention, load placement, signs, residual)."""
+    from rths_bridge.config import BeamConfig, RunConfig, TruckConfig
+    from rths_bridge.fe import api
+    from rths_bridge.fe.model import UZ
+    from rths_bridge.kernels import discretize, truck_response
+    from rths_bridge.models import build_model
+
+    cfg, basis, fe, spec = coarse
+    monkeypatch.setenv("RTHS_CACHE_DIR", str(tmp_path / "artifacts"))
+    api.save_basis(cfg, basis)  # the registry finds the module's basis in the cache
+    run = RunConfig(dt=1.0 / 256, duration=8.0)
+    truck = TruckConfig(name="section3", speed=2.0)
+    model, exc = build_model("fe", BeamConfig(fe={"mesh": "coarse", "max_modes": 50}), truck, None, run)
+    assert model.input_names == ("damper0", "damper1") and model.residual.shape == (model.n_outputs, 2)
+    assert exc.modal_force.shape == (run.n_steps(cfg.span_m, truck.truck()), model.n_modes)
+    y = truck_response(model, discretize(model, run.dt, "zoh"), exc)[-1]
+    t_last = (exc.n_steps - 1) * run.dt
+    W = api.truck_load_matrix(basis, cfg, truck.truck(), np.array([t_last]))
+    deck = fe.mesh.deck_nodes.ravel()
+    fe.static([(int(deck[c]), UZ, -v) for c, v in zip(W.indices, W.data)])
+    for nm in ("strain.G3.mid", "strain.G4.mid", "strain.G3.north", "damper0.elongation", "damper1.elongation",
+               "midspan.displacement", "damper0.dx", "damper1.dy"):
+        ref = fe.disp_values(spec.functionals[spec.keys[spec.names.index(nm)]])
+        assert y[model.output_names.index(nm)] == pytest.approx(ref, rel=0.01), nm
+    assert y[model.output_names.index("midspan.displacement")] > 0  # downward positive
+    assert y[model.output_names.index("damper0.elongation")] < 0  # the bridge sags onto the brace
+
+
+def test_fe_model_refuses_a_truck_without_tire_patches():
+    from rths_bridge.config import BeamConfig, TruckConfig
+    from rths_bridge.fe.api import build_fe_model
+
+    with pytest.raises(ValueError, match=r"truck\.name"):
+        build_fe_model(bridge=BeamConfig(fe={"mesh": "coarse"}), truck=TruckConfig(name="section2"))

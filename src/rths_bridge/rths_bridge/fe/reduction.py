@@ -136,6 +136,7 @@ class OpenSeesFE:
         self.t_build = time.perf_counter() - t0
         self._pattern = 100
         self.n_static = 0
+        self.mode = "static"  # 'transient' after rths_bridge.fe.transient.newmark
 
     def read_tag(self, tag: int) -> int:
         """Slaved deck nodes are read through their master (same uz: the link is vertical)."""
@@ -175,6 +176,10 @@ class OpenSeesFE:
         """Solve K u = F for nodal loads [(node, dof, value)]; loads on slaved deck nodes go to
         the master (vertical force on a vertical rigid link: the same force, no moment)."""
         ops = self.ops
+        if self.mode != "static":
+            ops.reset()
+            setup_static(ops, factor_once=True)
+            self.mode = "static"
         self._pattern += 1
         p = self._pattern
         F = {}

@@ -34,6 +34,7 @@ def newmark(fe, load_terms, force: np.ndarray, dt: float, output_terms: dict, a0
     """
     ops = fe.ops
     n = force.shape[0] if n_steps is None else int(n_steps)
+    fe.mode = "transient"
     ops.wipeAnalysis()
     ops.setTime(0.0)
     ops.reset()  # back to rest (linear model: the initial state)
