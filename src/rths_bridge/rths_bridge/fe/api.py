@@ -131,6 +131,8 @@ def build_fe_model(bridge=None, truck=None, dampers=None, run=None, progress=_st
     from rths_bridge.trucks import TruckExcitation
 
     t0 = time.perf_counter()
+    if isinstance(dampers, RunConfig) and run is None:  # build_fe_model(fe_config, truck, run)
+        dampers, run = None, dampers
     cfg = fe_config_of(bridge)
     dampers = dampers if dampers is not None else DamperLayout()
     if getattr(dampers, "x", None) is not None and cfg.damper_x_m is None:
