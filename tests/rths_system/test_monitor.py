@@ -45,3 +45,23 @@ def test_dropped_duplicated_out_of_order_and_unanswered():
 def test_bad_dt_is_refused():
     with pytest.raises(ValueError, match="dt"):
         LatencyMonitor(dt=0)
+
+
+def test_window_summary_covers_only_what_arrived_since_the_last_call():
+    mon = LatencyMonitor()
+    for k in range(100):
+        t = int(k * DT_NS)
+        mon.on_message(INTERFACE_TOPIC, k, t, t + 1000)
+        mon.on_message(MEASUREMENT_TOPIC, k, t, t + (2_000_000 if k < 10 else 300_000))
+    w1 = mon.window_summary()
+    assert w1["steps"] == 100 and w1["deadline_misses"] == 10
+    assert w1["topics"][INTERFACE_TOPIC]["count"] == 100
+    for k in range(100, 150):
+        t = int(k * DT_NS)
+        mon.on_message(INTERFACE_TOPIC, k, t, t + 1000)
+        mon.on_message(MEASUREMENT_TOPIC, k, t, t + 300_000)
+    w2 = mon.window_summary()
+    assert w2["steps"] == 50 and w2["deadline_misses"] == 0
+    assert w2["loop_latency_max_us"] == pytest.approx(300.0)
+    assert w2["topics"][INTERFACE_TOPIC]["count"] == 50 and w2["topics"][INTERFACE_TOPIC]["total"] == 150
+    assert mon.summary()["deadline_misses"] == 10  # the full account is unchanged

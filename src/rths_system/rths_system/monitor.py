@@ -91,6 +91,8 @@ class LatencyMonitor:
         self.topics: dict[str, TopicStats] = {}
         self._iface_stamp: dict[int, int] = {}
         self.loop_ns: dict[int, int] = {}
+        self._loop_seq: list[int] = []  # loop latencies in arrival order (for windows)
+        self._window_start = {"loop": 0}
 
     def on_message(self, topic: str, k: int, stamp_ns: int, recv_ns: int, msgtype: str = "") -> None:
         """One arrival (ints: step index, header stamp and receive time in ns); cheap, per message."""
@@ -107,6 +109,7 @@ class LatencyMonitor:
             t0 = self._iface_stamp.get(k)
             if t0 is not None and k not in self.loop_ns:
                 self.loop_ns[k] = recv_ns - t0
+                self._loop_seq.append(recv_ns - t0)
 
     def loop_summary(self) -> dict:
         lat = np.fromiter(self.loop_ns.values(), dtype=np.int64, count=len(self.loop_ns))
@@ -126,6 +129,42 @@ class LatencyMonitor:
             "unanswered_steps": int(unanswered),
             "missed_fraction": float((misses + unanswered) / steps) if steps else None,
         }
+
+    def window_summary(self) -> dict:
+        """What arrived since the last call: counts, rates, worst latencies, loop p50/p99/max.
+
+        Cheap (it only looks at the window), so that the monitor node can publish it every second
+        without stalling the 1024 Hz loop it shares an executor with; :meth:`summary` is the
+        full account at the end."""
+        out = {"topics": {}}
+        w = self._window_start
+        for name, st in self.topics.items():
+            i0 = w.get(name, 0)
+            n = len(st.ks) - i0
+            w[name] = len(st.ks)
+            if n <= 0:
+                out["topics"][name] = {"count": 0}
+                continue
+            span = (st.recv_ns[-1] - st.recv_ns[i0]) * 1e-9
+            out["topics"][name] = {
+                "count": n,
+                "total": len(st.ks),
+                "rate_hz": (n - 1) / span if n > 1 and span > 0 else None,
+                "latency_max_us": max(st.latency_ns[i0:]) * 1e-3,
+                "last_k": st.ks[-1],
+            }
+        i0 = w["loop"]
+        lat = np.asarray(self._loop_seq[i0:], dtype=float)
+        w["loop"] = len(self._loop_seq)
+        p = _pcts(lat)
+        out.update({
+            "steps": lat.size,
+            "loop_latency_p50_us": p["p50_us"],
+            "loop_latency_p99_us": p["p99_us"],
+            "loop_latency_max_us": p["max_us"],
+            "deadline_misses": int(np.count_nonzero(lat > self.dt * 1e9)),
+        })
+        return out
 
     def summary(self) -> dict:
         ks = [st.ks for st in self.topics.values() if st.ks]

@@ -9,8 +9,11 @@ Parameters (``--ros-args -p name:=value`` or ``--params-file``):
   fault_timeout_s       lockstep: no measurement for this long = fault
   fault_steps           realtime: measurements this many steps behind = fault
 
-Lockstep: step k+1 is sent when DamperMeasurement k has arrived.  Realtime: step k is sent at
-wall-clock t0 + k dt (a 1024 Hz pacer; a late tick sends every step that has come due, in order).
+Lockstep: step k+1 is sent when DamperMeasurement k has arrived.  Realtime: step k is due at
+wall-clock t0 + k dt and is sent as soon as it is due and DamperMeasurement k-1 is in, but no later
+than ``grace_s`` after it is due (default half a step): then the convolution goes on with the last
+measurement it has (a stale step, counted).  A pacer timer ticks once per step, in phase; steps that
+have fallen behind go out in order, back to back.
 Also publishes ``/clock`` (t_k) and ends the run with a DONE heartbeat.
 """
 
@@ -31,6 +34,7 @@ from rths_common.cdr import layout
 from rths_common.node import RthsNode, main_single
 
 STATE = M.StepHeartbeat
+EARLY_NS = 100_000  # a pacer tick this close before a step's time sends it
 
 
 class TruckResponseNode(RthsNode):
@@ -40,10 +44,13 @@ class TruckResponseNode(RthsNode):
         n = int(self.declare_parameter("n_steps", 0).value)
         self.wait_for = set(self.declare_parameter("wait_for", ["convolution", "controller", "damper_plant"]).value)
         self.start_timeout_s = float(self.declare_parameter("start_timeout_s", 60.0).value)
+        grace = float(self.declare_parameter("grace_s", -1.0).value)
         self.layout = OnlineLayout(art.online_outputs)
         yt = art.y_truck[:, art.output_index(art.online_outputs)]
         self.n_steps = yt.shape[0] if n <= 0 else min(n, yt.shape[0])
         self.dt = art.dt
+        self.dt_ns = int(round(self.dt * 1e9))
+        self.grace_ns = int(round((0.5 * self.dt if grace < 0 else grace) * 1e9))
         self.parts = self.layout.split_rows(yt[: self.n_steps])  # (disp, vel, strain, extra) arrays
         self.pub = self.create_publisher(M.TruckResponse, topics.TRUCK_RESPONSE, self.qos)
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
@@ -76,7 +83,9 @@ class TruckResponseNode(RthsNode):
             self.send(0)
         else:
             self.t0_ns = time.time_ns()
-            self.pacer = self.create_timer(self.dt / 2.0, self.on_pace)
+            # One tick per step, in phase with the steps (the executor's timer runs on the steady
+            # clock, the steps on the wall clock: a step counts as due within EARLY_NS of its time).
+            self.pacer = self.create_timer(self.dt, self.on_pace)
             self.on_pace()
 
     # -- stepping ---------------------------------------------------------------------------
@@ -91,10 +100,15 @@ class TruckResponseNode(RthsNode):
         self.k_next = k + 1
 
     def on_pace(self):
-        if self.finished:
+        if self.finished or self.t0_ns is None:
             return
-        due = min(self.n_steps, (time.time_ns() - self.t0_ns) // int(round(self.dt * 1e9)) + 1)
-        while self.k_next < due:
+        now = time.time_ns() + EARLY_NS
+        while self.k_next < self.n_steps:
+            due = self.t0_ns + self.k_next * self.dt_ns
+            if now < due:
+                break
+            if self.k_meas < self.k_next - 1 and now < due + self.grace_ns:
+                break  # the measurement of the step before is not in yet: wait a little
             self.send(self.k_next)
         if self.k_next >= self.n_steps and self.pacer is not None:
             self.pacer.cancel()
@@ -110,8 +124,11 @@ class TruckResponseNode(RthsNode):
             self.heartbeat(k)
         if self.k_meas >= self.n_steps - 1:
             self.finish(STATE.STATE_DONE, self.k_meas)
-        elif self.mode == "lockstep" and k == self.k_next - 1:
-            self.send(self.k_next)
+        elif self.mode == "lockstep":
+            if k == self.k_next - 1:
+                self.send(self.k_next)
+        elif k == self.k_next - 1:
+            self.on_pace()  # realtime: the next step goes out now if it is due
 
     def on_watchdog(self):
         if self.finished:

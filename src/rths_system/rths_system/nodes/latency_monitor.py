@@ -73,17 +73,35 @@ class LatencyMonitorNode(RthsNode):
         self.node_stale[msg.node] = max(self.node_stale.get(msg.node, 0), int(msg.stale_steps))
 
     def publish_diagnostics(self) -> None:
-        s = self.core.summary()
+        """Every period: the window since the last one (cheap: the loop shares this executor)."""
+        s = self.core.window_summary()
         arr = DiagnosticArray()
         stamp(arr.header)
         loop = DiagnosticStatus(name="rths: loop", hardware_id="rths")
+        miss = s["deadline_misses"] / s["steps"] if s["steps"] else 0.0
+        loop.level = DiagnosticStatus.OK if miss < 1e-3 else DiagnosticStatus.WARN
+        loop.message = f"{s['steps']} steps in the last period, {s['deadline_misses']} deadline misses"
+        loop.values = _kv({k: v for k, v in s.items() if k != "topics"})
+        arr.status.append(loop)
+        for name, t in s["topics"].items():
+            st = DiagnosticStatus(name=f"rths: {name}", hardware_id="rths", level=DiagnosticStatus.OK)
+            st.message = f"{t['count']} messages, {t.get('rate_hz') or 0:.1f} Hz"
+            st.values = _kv(t)
+            arr.status.append(st)
+        self.diag_pub.publish(arr)
+
+    def publish_final(self, s: dict) -> None:
+        """At the end: the full summary (rates, jitter, latency percentiles, step bookkeeping)."""
+        arr = DiagnosticArray()
+        stamp(arr.header)
+        loop = DiagnosticStatus(name="rths: loop (run)", hardware_id="rths")
         miss = s.get("missed_fraction") or 0.0
         loop.level = DiagnosticStatus.OK if miss < 1e-3 else DiagnosticStatus.WARN
         loop.message = f"{s['steps']} steps, {s['deadline_misses']} deadline misses"
         loop.values = _kv({k: v for k, v in s.items() if k != "topics"})
         arr.status.append(loop)
         for name, t in s["topics"].items():
-            st = DiagnosticStatus(name=f"rths: {name}", hardware_id="rths")
+            st = DiagnosticStatus(name=f"rths: {name} (run)", hardware_id="rths")
             bad = t["dropped"] or t["duplicated"] or t["out_of_order"]
             st.level = DiagnosticStatus.WARN if bad else DiagnosticStatus.OK
             st.message = f"{t['count']} messages, {t['rate_hz'] or 0:.1f} Hz"
@@ -100,8 +118,7 @@ class LatencyMonitorNode(RthsNode):
 
     def _end(self, fault, source):
         self._drain.cancel()
-        self.publish_diagnostics()
-        self.write_summary(fault=fault, source=source)
+        self.publish_final(self.write_summary(fault=fault, source=source))
         self.finish(self.final_state or 0, announce=False)
 
     def write_summary(self, fault=False, source="") -> dict:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import collections
 import json
+import os
 import pathlib
 import shutil
 import sys
@@ -55,6 +56,9 @@ class RecorderNode(RthsNode):
         self._queue = collections.deque()
         self._stop_writer = threading.Event()
         self._writer_thread = threading.Thread(target=self._write_loop, name="bag-writer", daemon=True)
+        # The writer thread holds the GIL while rosbags assembles mcap chunks; a short switch
+        # interval bounds how long the 1024 Hz loop (same process, composed layout) waits for it.
+        sys.setswitchinterval(float(self.declare_parameter("gil_switch_interval_s", 0.0002).value))
         self.counts = {}
         subs = []
         for topic, cls in _CLASSES.items():
@@ -73,6 +77,16 @@ class RecorderNode(RthsNode):
         q = self._queue
         counts = self.counts
         counts[topic] = 0
+
+        if os.environ.get("RTHS_RECORDER_DIRECT") == "1":
+            w = self.writer
+
+            def cb(raw: bytes):
+                if not self._closed:
+                    w.write(conn, time.time_ns(), raw)
+                    counts[topic] += 1
+
+            return cb
 
         def cb(raw: bytes):
             # The executor thread only queues (a few us); the writer thread does the mcap work.
