@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import collections
 import json
-import os
 import pathlib
 import shutil
 import sys
@@ -77,16 +76,6 @@ class RecorderNode(RthsNode):
         q = self._queue
         counts = self.counts
         counts[topic] = 0
-
-        if os.environ.get("RTHS_RECORDER_DIRECT") == "1":
-            w = self.writer
-
-            def cb(raw: bytes):
-                if not self._closed:
-                    w.write(conn, time.time_ns(), raw)
-                    counts[topic] += 1
-
-            return cb
 
         def cb(raw: bytes):
             # The executor thread only queues (a few us); the writer thread does the mcap work.
