@@ -82,13 +82,13 @@ def plan_run(scenario_path, overrides, control, mode, layout, damper="sim", damp
 
     ``validate_only``: stop after validating the scenario and the arguments (returns None)."""
     from rths_system.closed_loop import prepare_artifact
-    from rths_system.scenario import load_mapping, scenario_from_mapping
+    from rths_system.scenario import load_mapping, scenario_from_mapping, with_model_defaults
 
     if mode not in MODES:
         raise ValueError(f"--mode: must be one of {MODES}, got {mode!r}")
     if layout not in LAYOUTS:
         raise ValueError(f"--layout: must be one of {LAYOUTS}, got {layout!r}")
-    overrides = list(overrides or [])
+    overrides = with_model_defaults(model, scenario_path, overrides)
     if duration is not None:
         if not duration > 0:
             raise ValueError(f"--duration: must be > 0, got {duration}")

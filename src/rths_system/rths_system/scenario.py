@@ -121,3 +121,14 @@ def load_scenario(path: str | Path | None = None, overrides: Iterable[str] = ())
     """Load a scenario YAML (None: all defaults), apply ``a.b=v`` overrides, validate."""
     mapping = load_mapping(path, overrides)
     return scenario_from_mapping(mapping, None if path is None else str(path))
+
+
+def with_model_defaults(model: str, path: str | Path | None, overrides: Iterable[str]) -> list[str]:
+    """The overrides, plus the defaults a bridge model implies where the scenario is silent.
+
+    ``fe``: the shell model of span 1 is loaded through tire patches by the section-3.3 truck, so
+    ``truck.name=section3`` unless the scenario or an override names a truck."""
+    overrides = list(overrides or [])
+    if model == "fe" and "name" not in (load_mapping(path, overrides).get("truck") or {}):
+        overrides.insert(0, "truck.name=section3")
+    return overrides

@@ -25,7 +25,7 @@ def run(args) -> int:
 
     from rths_bridge.artifact import cached_artifact
     from rths_bridge.models import build_model
-    from rths_system.scenario import load_mapping, load_scenario
+    from rths_system.scenario import load_scenario, with_model_defaults
 
     def say(msg):
         print(f"[precompute] {msg}", file=sys.stderr, flush=True)
@@ -35,9 +35,7 @@ def run(args) -> int:
         if args.model != "fe":
             raise ValueError("--mesh: only for --model fe")
         overrides.append(f"bridge.fe.mesh={args.mesh}")
-    if args.model == "fe" and "name" not in (load_mapping(args.scenario, overrides).get("truck") or {}):
-        # the FE model loads tire patches: default to the section-3.3 truck (fe helper's addition)
-        overrides.insert(0, "truck.name=section3")
+    overrides = with_model_defaults(args.model, args.scenario, overrides)
     scenario = load_scenario(args.scenario, overrides)
     t0 = time.perf_counter()
     say(f"building model {args.model}")

@@ -91,12 +91,12 @@ def run(args) -> int:
     from pathlib import Path
 
     from rths_system.closed_loop import run_closed_loop
-    from rths_system.scenario import load_scenario
+    from rths_system.scenario import load_scenario, with_model_defaults
 
     def say(msg):
         print(f"[simulate] {msg}", file=sys.stderr, flush=True)
 
-    scenario = load_scenario(args.scenario, args.overrides)
+    scenario = load_scenario(args.scenario, with_model_defaults(args.model, args.scenario, args.overrides))
     result = run_closed_loop(scenario, args.control, model=args.model, cache=not args.no_cache, progress=say)
     metrics = result.metrics()
     metrics["model"] = args.model
