@@ -22,6 +22,8 @@ import numpy as np
 from rths_common.msgtypes import MESSAGES, msg_dir
 
 _ENCAP_LE = b"\x00\x01\x00\x00"
+_HEAD = struct.Struct("<iII")
+_U64 = struct.Struct("<Q")
 _SCALARS = {"uint8": ("B", 1), "bool": ("?", 1), "float64": ("d", 8), "uint64": ("Q", 8)}
 _ARRAYS = {"float64[]": (np.float64, 8), "uint8[]": (np.uint8, 1)}
 
@@ -51,9 +53,67 @@ class Layout:
         self.name = name
         self.fields = fields[2:]
         self.field_names = tuple(f for _, f in self.fields)
+        self._array_items = [(t, f) for t, f in self.fields if t in _ARRAYS]
+        self._array_fields = tuple(f for _, f in self._array_items)
+        self._plannable = all(t in _ARRAYS or t in _SCALARS for t, _ in self.fields)
+        self._plans: dict = {}
 
     def encode(self, stamp_ns: int, k: int, frame_id: str = "", **values) -> bytes:
-        """CDR bytes of one message; missing array fields are empty, missing scalars zero."""
+        """CDR bytes of one message; missing array fields are empty, missing scalars zero.
+
+        The byte layout depends only on the lengths of the variable fields, so it is planned once
+        per combination of lengths (the hot path: a zeroed buffer, a few ``pack_into`` and slice
+        copies) and the general path below serves strings and first encounters alike."""
+        if not frame_id and self._plannable:
+            key = tuple(0 if values.get(f) is None else len(values[f]) for f in self._array_fields)
+            plan = self._plans.get(key)
+            if plan is None:
+                plan = self._plans[key] = self._plan(key)
+            template, k_off, arrays, scalars = plan
+            buf = bytearray(template)  # encapsulation, counts and padding already in place
+            _HEAD.pack_into(buf, 4, stamp_ns // 1_000_000_000, stamp_ns % 1_000_000_000, 1)
+            _U64.pack_into(buf, k_off, int(k))
+            for f, off, nb, dtype in arrays:
+                if nb:
+                    buf[off : off + nb] = np.ascontiguousarray(values[f], dtype=dtype).tobytes()
+            for f, st, off in scalars:
+                v = values.get(f)
+                st.pack_into(buf, off, 0 if v is None else v)
+            return bytes(buf)
+        return self._encode_general(stamp_ns, k, frame_id, **values)
+
+    def _plan(self, lengths):
+        """(template, offset of k, [(field, offset, nbytes, dtype)], [(field, struct, offset)]).
+
+        Offsets are absolute (the 4-byte encapsulation header included); the template is the
+        general encoder's output for zero-filled fields of these lengths, checked against the plan."""
+        probe = {f: np.zeros(n, dtype=_ARRAYS[t][0]) for (t, f), n in zip(self._array_items, lengths)}
+        template = self._encode_general(0, 0, "", **probe)
+        body = 12 + 1  # sec, nsec, frame_id length, then the empty frame_id's NUL
+        body = (body + 7) & ~7
+        k_off = 4 + body
+        body += 8
+        arrays, scalars = [], []
+        n_of = dict(zip(self._array_fields, lengths))
+        for typ, fname in self.fields:
+            if typ in _ARRAYS:
+                dtype, size = _ARRAYS[typ]
+                n = n_of[fname]
+                body = ((body + 3) & ~3) + 4
+                if n:
+                    body = (body + size - 1) & ~(size - 1)
+                arrays.append((fname, 4 + body, n * size, dtype))
+                body += n * size
+            else:
+                code, size = _SCALARS[typ]
+                body = (body + size - 1) & ~(size - 1)
+                scalars.append((fname, struct.Struct("<" + code), 4 + body))
+                body += size
+        if 4 + body != len(template):
+            raise AssertionError(f"{self.name}: planned {4 + body} bytes, the general encoder wrote {len(template)}")
+        return template, k_off, arrays, scalars
+
+    def _encode_general(self, stamp_ns: int, k: int, frame_id: str = "", **values) -> bytes:
         out = bytearray(_ENCAP_LE)
         fid = frame_id.encode() + b"\x00"
         out += struct.pack("<iII", stamp_ns // 1_000_000_000, stamp_ns % 1_000_000_000, len(fid))

@@ -8,13 +8,16 @@ Parameters (``--ros-args -p name:=value`` or ``--params-file``):
   start_timeout_s       give up (FAULT) if they are not all ready by then
   fault_timeout_s       lockstep: no measurement for this long = fault
   fault_steps           realtime: measurements this many steps behind = fault
+  grace_s               realtime: how long a due step waits for the previous measurement (-1: dt/2)
+  clock_every           publish /clock every this many steps (default 8)
 
 Lockstep: step k+1 is sent when DamperMeasurement k has arrived.  Realtime: step k is due at
 wall-clock t0 + k dt and is sent as soon as it is due and DamperMeasurement k-1 is in, but no later
 than ``grace_s`` after it is due (default half a step): then the convolution goes on with the last
 measurement it has (a stale step, counted).  A pacer timer ticks once per step, in phase; steps that
 have fallen behind go out in order, back to back.
-Also publishes ``/clock`` (t_k) and ends the run with a DONE heartbeat.
+Also publishes ``/clock`` (t_k) every ``clock_every`` steps (default 8: sim time at 128 Hz; the
+step index k in every message is the simulation's own clock) and ends the run with a DONE heartbeat.
 """
 
 from __future__ import annotations
@@ -45,6 +48,7 @@ class TruckResponseNode(RthsNode):
         self.wait_for = set(self.declare_parameter("wait_for", ["convolution", "controller", "damper_plant"]).value)
         self.start_timeout_s = float(self.declare_parameter("start_timeout_s", 60.0).value)
         grace = float(self.declare_parameter("grace_s", -1.0).value)
+        self.clock_every = max(1, int(self.declare_parameter("clock_every", 8).value))
         self.layout = OnlineLayout(art.online_outputs)
         yt = art.y_truck[:, art.output_index(art.online_outputs)]
         self.n_steps = yt.shape[0] if n <= 0 else min(n, yt.shape[0])
@@ -93,10 +97,11 @@ class TruckResponseNode(RthsNode):
         disp, vel, strain, extra = self.parts
         self.pub.publish(self.codec.encode(time.time_ns(), k, last=k == self.n_steps - 1, displacement=disp[k],
                                            velocity=vel[k], strain=strain[k], extra=extra[k]))
-        t = k * self.dt
-        self.clock.clock.sec = int(t)
-        self.clock.clock.nanosec = int(round((t - int(t)) * 1e9))
-        self.clock_pub.publish(self.clock)
+        if k % self.clock_every == 0:
+            t = k * self.dt
+            self.clock.clock.sec = int(t)
+            self.clock.clock.nanosec = int(round((t - int(t)) * 1e9))
+            self.clock_pub.publish(self.clock)
         self.k_next = k + 1
 
     def on_pace(self):
