@@ -38,7 +38,10 @@ from rths_damper.config import ActuatorConfig
 
 
 class ServoActuator:
-    """``n_dampers`` actuators; state: ``position`` (m) and ``velocity`` (m/s) at the step end."""
+    """``n_dampers`` actuators; state: ``position`` (m) and ``velocity`` (m/s) at the step end.
+
+    ``motion`` is the (4, n) array of rows ``prev_position, prev_velocity, position, velocity``
+    (views of the same memory), the motion over the last step."""
 
     def __init__(self, n_dampers: int, dt: float, config: ActuatorConfig | None = None):
         self.config = cfg = config or ActuatorConfig()
@@ -62,12 +65,18 @@ class ServoActuator:
         self._frac = D - self._d_int
         self._buf = np.zeros((self._d_int + 2, self.n))  # ring of compensated commands x_c
         self._head = 0
-        self.position = np.zeros(self.n)
-        self.velocity = np.zeros(self.n)
-        self.prev_position = np.zeros(self.n)
-        self.prev_velocity = np.zeros(self.n)
+        # state rows x, xdot, u_prev (delayed command at the previous step end), u (this one):
+        # [x, xdot] at the step end = _G @ _Z, one product (exact discretisation above)
+        # (the rows prev_position, prev_velocity, position, velocity are ``motion``)
+        self._S = np.zeros((6, self.n))
+        self.motion = self._S[:4]
+        self._prev, self._Z = self._S[:2], self._S[2:]
+        self.prev_position, self.prev_velocity = self._prev
+        self.position, self.velocity, self._u_prev, self._u = self._Z
+        self._G = np.column_stack([self._Phi, self._Gu - self._Gr, self._Gr])
+        self._new = np.zeros((2, self.n))
+        self._w = np.zeros(self.n)
         self.command = np.zeros(self.n)  # last compensated command x_c sent to the servo
-        self._u_prev = np.zeros(self.n)  # delayed command at the previous step end
         self._xd_prev = np.zeros(self.n)  # previous desired displacement (compensator state)
 
     def reset(self, x=0.0) -> None:
@@ -80,15 +89,23 @@ class ServoActuator:
         self.prev_velocity[:] = 0.0
         self._head = 0
 
-    def compensate(self, x_d: np.ndarray, v_d: np.ndarray) -> np.ndarray:
-        """Compensated command x_c of step k from the desired x_d[k] (and v_d[k] for ``velocity``)."""
+    def compensate(self, x_d: np.ndarray, v_d: np.ndarray, out: np.ndarray | None = None
+                   ) -> np.ndarray:
+        """Compensated command x_c of step k from the desired x_d[k] (and v_d[k] for ``velocity``);
+        into ``out`` when given (a new array otherwise)."""
         comp = self.config.compensation
         if comp == "inverse":
-            x_c = self.alpha * x_d - (self.alpha - 1.0) * self._xd_prev
+            x_c = np.multiply(x_d, self.alpha, out=out)
+            np.multiply(self._xd_prev, -(self.alpha - 1.0), out=self._w)
+            x_c += self._w
         elif comp == "velocity":
-            x_c = x_d + self.tau * v_d
+            x_c = np.multiply(v_d, self.tau, out=out)
+            x_c += x_d
         else:
             x_c = np.array(x_d, dtype=float)
+            if out is not None:
+                out[:] = x_c
+                x_c = out
         self._xd_prev[:] = x_d
         return x_c
 
@@ -101,8 +118,8 @@ class ServoActuator:
 
     def advance(self, x_c: np.ndarray, v_c: np.ndarray, hold: np.ndarray | None = None):
         """Send x_c (step k) and advance by dt; ``hold`` masks actuators holding their position."""
-        self.prev_position[:] = self.position
-        self.prev_velocity[:] = self.velocity
+        Z = self._Z
+        self._prev[:] = Z[:2]
         if hold is not None and np.any(hold):
             x_c = np.where(hold, self._buf[self._head - 1], x_c)
             v_c = np.where(hold, 0.0, v_c)
@@ -114,16 +131,16 @@ class ServoActuator:
         nb = self._buf.shape[0]
         self._buf[self._head] = x_c
         # delayed sample: x_c[k - d] with d = d_int + frac (linear interpolation)
-        u = self._buf[(self._head - self._d_int) % nb]
+        u = self._u
+        b0 = self._buf[(self._head - self._d_int) % nb]
         if self._frac > 0.0:
-            u = (1.0 - self._frac) * u + self._frac * self._buf[(self._head - self._d_int - 1) % nb]
+            np.multiply(self._buf[(self._head - self._d_int - 1) % nb], self._frac, out=self._w)
+            np.multiply(b0, 1.0 - self._frac, out=u)
+            u += self._w
+        else:
+            u[:] = b0
         self._head = (self._head + 1) % nb
-        x, v = self.position, self.velocity
-        P, Gu, Gr = self._Phi, self._Gu, self._Gr
-        u0 = self._u_prev
-        xn = P[0, 0] * x + P[0, 1] * v + (Gu[0] - Gr[0]) * u0 + Gr[0] * u
-        vn = P[1, 0] * x + P[1, 1] * v + (Gu[1] - Gr[1]) * u0 + Gr[1] * u
-        self.position[:] = xn
-        self.velocity[:] = vn
-        self._u_prev[:] = u
+        np.dot(self._G, Z, out=self._new)
+        Z[:2] = self._new
+        Z[2] = u
         return self.position, self.velocity

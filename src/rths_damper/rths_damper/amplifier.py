@@ -59,6 +59,24 @@ class AmplifierCoil:
         self.current = np.zeros(self.n)
         self._i_start = np.zeros(self.n)
         self.target = np.zeros(self.n)  # current target i* of the last step (A)
+        # constants and work buffers of advance()
+        self._xp = np.ascontiguousarray(self._pts[:, 0])
+        self._fp = np.ascontiguousarray(self._pts[:, 1])
+        n = self.n
+        kp, rff, R = self.amp.loop_gain_V_per_A, self.amp.feedforward_resistance_ohm, self.R
+        i_sat = self.v_max / R
+        # rows: +V_max bound (up), -V_max bound (down), linear loop, each of the form
+        #   (i - B) exp(-h a / L) + B  with  B = i_sat, -i_sat, i_inf  and  a = R, R, kp + R
+        self._B = np.zeros((3, n))
+        self._B[0], self._B[1] = i_sat, -i_sat
+        self._mh3 = np.array([[-self.h * R], [-self.h * R], [-self.h * (kp + R)]])
+        self._E = np.zeros((3, n))
+        self._UDL = np.zeros((3, n))
+        self._fp_mid = self._fp / (0.5 * self.h)  # L / (h/2), for the mid-sub-step predictor
+        self._v = np.zeros(n)
+        self._L = np.zeros(n)
+        self._w = np.zeros(n)
+        self._ffk = np.zeros(n)
 
     def reset(self) -> None:
         self.current[:] = 0.0
@@ -93,7 +111,52 @@ class AmplifierCoil:
         return np.interp(np.abs(current_A), pts[:, 0], pts[:, 1])
 
     def advance(self, target_A: np.ndarray, enabled: np.ndarray | None = None) -> np.ndarray:
-        """Advance the coil currents by dt toward ``target_A``; disabled channels discharge."""
+        """Advance the coil currents by dt toward ``target_A``; disabled channels discharge.
+
+        Same scheme as :meth:`_advance_reference` (the plain form), with preallocated buffers."""
+        amp = self.amp
+        R, h = self.R, self.h
+        kp, rff = amp.loop_gain_V_per_A, amp.feedforward_resistance_ohm
+        vmax = self.v_max
+        mul, sub, mx, mn, interp = np.multiply, np.subtract, np.maximum, np.minimum, np.interp
+        i = self.current  # read until overwritten by the sub-step's result
+        self._i_start[:] = i
+        T = self.target
+        T[:] = target_A
+        B, E, UDL, v, L, w, ffk = self._B, self._E, self._UDL, self._v, self._L, self._w, self._ffk
+        xp = self._xp
+        mul(T, (rff + kp) / (kp + R), out=B[2])  # i_inf: equilibrium of the unsaturated loop
+        mul(T, rff + kp, out=ffk)
+        up, down, lin = UDL
+        for _ in range(amp.substeps):
+            # v = clip(rff i* + kp (i* - i)); L at the predicted mid-sub-step current
+            mul(i, kp, out=v)
+            sub(ffk, v, out=v)
+            mx(v, -vmax, out=v)
+            mn(v, vmax, out=v)
+            mul(i, R, out=w)
+            sub(v, w, out=w)
+            np.abs(i, out=L)
+            w /= interp(L, xp, self._fp_mid)  # (h/2) (v - R i) / L(i)
+            w += i
+            np.abs(w, out=L)
+            np.divide(self._mh3, interp(L, xp, self._fp), out=E)
+            np.exp(E, out=E)
+            sub(i, B, out=UDL)
+            UDL *= E
+            UDL += B
+            mx(lin, down, out=lin)
+            if enabled is not None:
+                mn(lin, up, out=lin)
+                off = np.where(i > 0.0, np.maximum(down, 0.0), np.minimum(up, 0.0))
+                i[:] = np.where(enabled, lin, off)
+            else:
+                mn(lin, up, out=i)
+        return self.current
+
+    def _advance_reference(self, target_A: np.ndarray, enabled: np.ndarray | None = None
+                           ) -> np.ndarray:
+        """:meth:`advance` in its plain form (kept as the readable statement of the scheme)."""
         amp = self.amp
         R, h = self.R, self.h
         kp, rff = amp.loop_gain_V_per_A, amp.feedforward_resistance_ohm

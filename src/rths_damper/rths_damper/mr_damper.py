@@ -147,6 +147,79 @@ class TanhDamper:
         self.x0 = np.zeros(self.n)
         self.v0 = np.zeros(self.n)
         self.force = np.zeros(self.n)
+        if self.config.scheme == "ros2":
+            self._init_ros2()
+
+    def _init_ros2(self) -> None:
+        """Constants and work buffers of the ROS2 fast path (:meth:`_advance_ros2`).
+
+        The scheme is the one of the generic loop in :meth:`advance`, with the stage algebra
+        folded (same arithmetic up to round-off): with kx = v0 + g kv, xs = x0 + h kx,
+        vs = v0 + h kv and rx = vs - 2 kx eliminated, one sub-step is::
+
+            D   = 1 + g (g a + b + q/Vref) - g q/Vref tanh^2(v0/Vref)       (det of W)
+            kv  = (U1 - a x0 - (b + g a) v0 - q tanh(v0/Vref)) / D
+            kv2 = (U2 - a x0 - (a (h - g) + b) v0 - (2 a g (h - g) + b h + 2) kv
+                   - q tanh((v0 + h kv)/Vref)) / D
+            x0 += h v0 + h/2 (g + h) kv + h/2 g kv2,   v0 += 3h/2 kv + h/2 kv2
+        """
+        n, ns, h, dt = self.n, self.config.substeps, self.h, self.dt
+        g = self._GAMMA * h
+        # forcing at the sub-step nodes from the (x, xdot, xddot) rows of _Wall:
+        #   U1[m] = k1/m0 (x + g xdot)[2m] + c1/m0 (xdot + g xddot)[2m]
+        #   U2[m] = k1/m0 (x[2m+2] - g xdot[2m]) + c1/m0 (xdot[2m+2] - g xddot[2m])
+        npt = self._np
+        Wx, Wv, Wa = self._Wall[:npt], self._Wall[npt:2 * npt], self._Wall[2 * npt:]
+        rows = []
+        for m in range(ns):
+            j0, j2 = 2 * m, 2 * m + 2
+            rows += [Wx[j0] + g * Wv[j0], Wv[j0] + g * Wa[j0],
+                     Wx[j2] - g * Wv[j0], Wv[j2] - g * Wa[j0]]
+        self._Wu = np.array(rows)  # (4 ns, 4): rows (x-like, xdot-like) of U1[0], U2[0], U1[1], ...
+        self._Y = np.zeros((4 * ns, n))
+        Yr = self._Y.reshape(2 * ns, 2, n)
+        self._Yx, self._Yv = Yr[:, 0], Yr[:, 1]
+        self._U = np.zeros((2 * ns, n))  # U1[0], U2[0], U1[1], U2[1], ...
+        self._Ut = np.zeros((2 * ns, n))
+        self._pow = np.ones((5, n))  # i^0 .. i^4
+        self._P = np.zeros((7, n))  # K, C, f0, k1, c1, m0, Vref
+        # Q rows: a, b, q, k1/m0, c1/m0, q/Vref, 1/Vref, 1
+        self._Q = np.ones((8, n))
+        self._inv_m = np.zeros(n)
+        # per-step coefficients, rows of _Lc @ Q:
+        #   0 c0 = 1 + g (g a + b + q/Vref),  1 e = g q/Vref,  2 h/Vref,
+        #   3:6 C1 = (q, a, bga = b + g a)                           times (th, x0, v0),
+        #   6:10 C2 = (a, beta = a (h - g) + b, delta = 2 a g (h - g) + b h + 2, q)
+        #                                                           times (x0, v0, kv, th2)
+        L = np.zeros((10, 8))
+        L[0, [0, 1, 5, 7]] = g * g, g, g, 1.0
+        L[1, 5] = g
+        L[2, 6] = h
+        L[3, 2] = 1.0
+        L[4, 0] = 1.0
+        L[5, [0, 1]] = g, 1.0
+        L[6, 0] = 1.0
+        L[7, [0, 1]] = h - g, 1.0
+        L[8, [0, 1, 7]] = 2.0 * g * (h - g), h, 2.0
+        L[9, 2] = 1.0
+        self._Lc = L
+        self._coef = np.zeros((10, n))
+        c = self._coef
+        self._cviews = (c[0], c[1], c[2], c[3:6], c[6:10])
+        # state-and-stage rows: th, x0, v0, kv, th2, kv2
+        self._Z = np.zeros((6, n))
+        Z = self._Z
+        self._Pr = np.zeros((4, n))
+        hh = 0.5 * h
+        # [x0, v0] += Cm @ [v0, kv, th2, kv2]
+        self._Cm = np.array([[h, hh * (g + h), 0.0, hh * g], [0.0, 3.0 * hh, 0.0, hh]])
+        self._T2 = np.zeros((2, n))
+        self._w0 = np.zeros(n)
+        self._w = np.zeros(n)
+        self._D = np.zeros(n)
+        self.x0, self.v0 = Z[1], Z[2]  # the state lives in the stage rows (views)
+        self._views = (Z[0], Z[1:3], Z[2], Z[3], Z[4], Z[5], Z[0:3], Z[1:5], Z[2:6],
+                       self._Pr[:3], self._Pr[:4])
 
     def reset(self, x=None, current_A=None) -> None:
         """Rest at rod position ``x`` (default 0): x0 at its static equilibrium, x0dot = 0."""
@@ -166,6 +239,78 @@ class TanhDamper:
 
     def advance(self, xa, va, xb, vb, current_A) -> np.ndarray:
         """Integrate one outer step; return the rod force at its end (N, tension positive)."""
+        if self.config.scheme == "ros2":
+            return self._advance_ros2(xa, va, xb, vb, current_A)
+        return self._advance_generic(xa, va, xb, vb, current_A)
+
+    def _advance_ros2(self, xa, va, xb, vb, current_A) -> np.ndarray:
+        """ROS2 step (scheme of :meth:`_init_ros2`)."""
+        M = self._motion
+        M[0], M[1], M[2], M[3] = xa, va, xb, vb
+        return self.advance_stacked(M, current_A)
+
+    def advance_stacked(self, motion: np.ndarray, current_A) -> np.ndarray:
+        """:meth:`advance` with the rod motion as one (4, n) array (rows xa, va, xb, vb)."""
+        cfg = self.config
+        if cfg.scheme != "ros2":
+            return self._advance_generic(*motion, current_A)
+        M = motion
+        np.dot(self._Wu, M, out=self._Y)
+        pw = self._pow
+        i = pw[1]
+        np.abs(current_A, out=i)
+        np.maximum(i, cfg.current_min_A, out=i)
+        np.minimum(i, cfg.current_max_A, out=i)
+        np.multiply(i, i, out=pw[2])
+        np.multiply(pw[2], i, out=pw[3])
+        np.multiply(pw[2], pw[2], out=pw[4])
+        P = self._P
+        np.dot(self._coefR, pw, out=P)
+        Q = self._Q
+        np.divide(1.0, P[5], out=self._inv_m)
+        np.multiply(P[:5], self._inv_m, out=Q[:5])
+        ivr = Q[6]
+        np.divide(1.0, P[6], out=ivr)
+        np.multiply(Q[2], ivr, out=Q[5])
+        coef = self._coef
+        np.dot(self._Lc, Q, out=coef)
+        c0, e, hivr, C1, C2 = self._cviews
+        U, Ut = self._U, self._Ut
+        np.multiply(self._Yx, Q[3], out=U)
+        np.multiply(self._Yv, Q[4], out=Ut)
+        U += Ut
+        Z = self._Z
+        th, S, v0, kv, th2, kv2, Z1, Z2, Zm, Pr3, Pr4 = self._views
+        w0, w, D, T2, Cm = self._w0, self._w, self._D, self._T2, self._Cm
+        mul, sub, div, tanh, red, dot = (np.multiply, np.subtract, np.divide, np.tanh,
+                                         np.add.reduce, np.dot)
+        for m in range(cfg.substeps):
+            mul(v0, ivr, out=w0)
+            tanh(w0, out=th)
+            mul(th, th, out=w)
+            mul(w, e, out=w)
+            sub(c0, w, out=D)
+            mul(C1, Z1, out=Pr3)
+            red(Pr3, axis=0, out=w)
+            sub(U[2 * m], w, out=w)
+            div(w, D, out=kv)
+            mul(kv, hivr, out=w)
+            w += w0
+            tanh(w, out=th2)
+            mul(C2, Z2, out=Pr4)
+            red(Pr4, axis=0, out=w)
+            sub(U[2 * m + 1], w, out=w)
+            div(w, D, out=kv2)
+            dot(Cm, Zm, out=T2)
+            S += T2
+        M23 = M[2:4]
+        sub(M23, S, out=T2)  # f = k1 (x - x0) + c1 (xdot - x0dot)
+        T2 *= P[3:5]
+        np.add(T2[0], T2[1], out=self.force)
+        return self.force
+
+    def _advance_generic(self, xa, va, xb, vb, current_A) -> np.ndarray:
+        """Integrate one outer step, any scheme (plain loop; ROS2 here is the reference form)."""
         cfg = self.config
         M = self._motion
         M[0], M[1], M[2], M[3] = xa, va, xb, vb

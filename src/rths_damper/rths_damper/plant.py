@@ -112,8 +112,18 @@ class Plant:
         self._xd_prev = np.zeros(self.n)
         self._messages: list[str] = []
         self._latched = False
-        self._cmd = np.zeros((4, self.n))
-        self._chk = np.zeros((4, self.n))
+        # rows: x_d, v_d, amplifier command, x_d rate, compensated x_c
+        self._cmd = np.zeros((5, self.n))
+        self._cmd3 = self._cmd[:3].reshape(-1)  # x_d, v_d, amplifier command (flat view)
+        self._chk = np.zeros((5, self.n))  # |rows of _cmd|
+        self._abs = np.zeros(self.n)
+        # the checks as one scaled peak: |value| / limit > 1 (exact comparisons when close);
+        # the current-command row only counts for current commands (clip note)
+        s, v = 1.0 / self._lim.stroke_m, 1.0 / self._lim.velocity_m_per_s
+        amp_lim = self.config.amplifier.current_limit_A
+        self._inv_lim = np.array([[s], [v], [1.0 / amp_lim], [v], [s]])
+        self._inv_lim_v = np.array([[s], [v], [0.0], [v], [s]])
+        self._scaled = np.zeros((5, self.n))
         self._ones3 = np.ones(3 * self.n)
         self._notes = np.zeros(self.n, dtype=np.uint32)
         self._i_start = np.zeros(self.n)
@@ -157,7 +167,7 @@ class Plant:
         n = self.n
         note = 0 if k == self.k_next else NOTE_SEQUENCE
         self.k_next = int(k) + 1
-        cmd = self._cmd  # (4, n): x_d, v_d, amplifier command, x_d rate
+        cmd = self._cmd  # (5, n): x_d, v_d, amplifier command, x_d rate, x_c
         use_current = current_cmd is not None
         has_amp = use_current or voltage_cmd is not None
         try:
@@ -171,47 +181,55 @@ class Plant:
         lim = self._lim
 
         # 1. command checks (one reduction on the fast path) -----------------------------------
-        if not math.isfinite(self._ones3 @ cmd[:3].ravel()):
+        if not math.isfinite(self._ones3 @ self._cmd3):
             bad = ~np.isfinite(cmd[:3]).all(axis=0)
             if bad.any():
                 self._trip(bad, TRIP_NONFINITE, "non-finite command rejected")
                 x_d[bad] = self.actuator.position[bad]
                 v_d[bad] = 0.0
                 amp_cmd[bad] = 0.0
-        x_c = self.actuator.compensate(x_d, v_d)
+        x_c = self.actuator.compensate(x_d, v_d, out=cmd[4])
         free = None if not self._latched else ~self.tripped  # None: no damper tripped
-        if free is None or free.any():
-            np.subtract(x_d, self._xd_prev, out=cmd[3])
-            cmd[3] *= 1.0 / self.dt
-            chk = self._chk
-            chk[0] = x_d
-            chk[1] = x_c
-            chk[2] = v_d
-            chk[3] = cmd[3]
-            np.abs(chk, out=chk)
-            if free is not None:
-                chk[:, ~free] = 0.0
+        np.subtract(x_d, self._xd_prev, out=cmd[3])
+        cmd[3] *= 1.0 / self.dt
+        chk = self._chk
+        np.abs(cmd, out=chk)  # |x_d|, |v_d|, |amplifier command|, |x_d rate|, |x_c|
+        if free is not None:
+            chk[:2, ~free] = 0.0
+            chk[3:, ~free] = 0.0
+        # one reduction decides whether any limit may be exceeded (margin for the rounding of
+        # the scaling); the exact comparisons below then decide as before
+        np.multiply(chk, self._inv_lim if use_current else self._inv_lim_v, out=self._scaled)
+        if np.maximum.reduce(self._scaled, axis=None) > 1.0 - 1e-9:
             peak = chk.max(axis=1)
-            if peak[0] > lim.stroke_m or peak[1] > lim.stroke_m:
-                over = (chk[0] > lim.stroke_m) | (chk[1] > lim.stroke_m)
+            if peak[0] > lim.stroke_m or peak[4] > lim.stroke_m:
+                over = (chk[0] > lim.stroke_m) | (chk[4] > lim.stroke_m)
                 self._trip(over, TRIP_STROKE, f"stroke: |x_cmd| (or compensated) "
-                                              f"{max(peak[0], peak[1]):.4g} m > {lim.stroke_m} m")
-            if peak[2] > lim.velocity_m_per_s or peak[3] > lim.velocity_m_per_s:
-                fast = (chk[2] > lim.velocity_m_per_s) | (chk[3] > lim.velocity_m_per_s)
+                                              f"{max(peak[0], peak[4]):.4g} m > {lim.stroke_m} m")
+            if peak[1] > lim.velocity_m_per_s or peak[3] > lim.velocity_m_per_s:
+                fast = (chk[1] > lim.velocity_m_per_s) | (chk[3] > lim.velocity_m_per_s)
                 self._trip(fast, TRIP_VELOCITY,
-                           f"velocity: |v_cmd| or |dx_cmd/dt| {max(peak[2], peak[3]):.4g} m/s "
+                           f"velocity: |v_cmd| or |dx_cmd/dt| {max(peak[1], peak[3]):.4g} m/s "
                            f"> {lim.velocity_m_per_s} m/s")
+            amp_clipped = use_current and peak[2] > self.config.amplifier.current_limit_A
+        else:
+            amp_clipped = False
         self._xd_prev[:] = x_d
         hold = self.tripped if self._latched else None
 
         # 2. amplifier target ------------------------------------------------------------------
         if has_amp:
             if use_current:
-                tgt, clipped = self.coil.target_from_current(amp_cmd)
+                lim_A = self.config.amplifier.current_limit_A
+                np.maximum(amp_cmd, -lim_A, out=self._target)
+                np.minimum(self._target, lim_A, out=self._target)
+                if amp_clipped:
+                    clipped = self._target != amp_cmd
             else:
                 tgt, clipped = self.coil.target_from_voltage(amp_cmd)
-            self._target[:] = tgt
-            if (self._clip_peak(amp_cmd) if use_current else clipped.any()):
+                self._target[:] = tgt
+                amp_clipped = clipped.any()
+            if amp_clipped:
                 self._notes[:] = note
                 self._notes[clipped] |= NOTE_CLIPPED
                 note = -1
@@ -226,9 +244,8 @@ class Plant:
         i_end = self.coil.advance(self._target, None if hold is None else ~hold)
         i_start += i_end
         i_start *= 0.5
-        force = self.damper.advance(act.prev_position, act.prev_velocity, act.position,
-                                    act.velocity, i_start)
-        if np.abs(force).max() > lim.force_N:
+        force = self.damper.advance_stacked(act.motion, i_start)
+        if np.maximum.reduce(np.abs(force, out=self._abs)) > lim.force_N:
             big = (np.abs(force) > lim.force_N) & ~self.tripped
             if big.any():
                 self._trip(big, TRIP_FORCE, f"force: |f| {np.abs(force).max():.6g} N "
