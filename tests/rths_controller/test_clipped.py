@@ -91,3 +91,47 @@ def test_overdrive_stops_at_the_top_of_the_fitted_range():
     i = sec.command([10e3] * 3, [5e3] * 3, i_meas=[1.0, 2.49, 2.6])
     assert sec.last_action.tolist() == [OVERDRIVE] * 3
     assert i.tolist() == [7.5, 7.5, 2.5]
+
+
+def reference_command(cfg, hold_level, f_des, f_meas, i_meas):
+    """The truth table written as the plain where-cascade (module docstring)."""
+    act = clipped_action(f_des, f_meas, cfg.hold_band, cfg.hold_band_N)
+    if i_meas is None:
+        hold = hold_level
+        over = np.full(f_des.shape, cfg.max_current_A)
+    else:
+        hold = np.clip(i_meas, 0.0, cfg.hold_current_max_A)
+        over = np.where(i_meas >= cfg.hold_current_max_A, cfg.hold_current_max_A, cfg.max_current_A)
+    i_cmd = np.where(act == OVERDRIVE, over, np.where(act == HOLD, hold, cfg.backdrive_current_A))
+    level = np.where(act == OVERDRIVE, cfg.hold_current_max_A, np.where(act == BACKDRIVE, 0.0, hold_level))
+    return i_cmd, act, level
+
+
+@pytest.mark.parametrize("band, band_N, backdrive", [(0.1, 50.0, 0.0), (0.0, 0.0, -1.0), (0.3, 0.0, 0.0)])
+def test_vectorised_command_is_the_truth_table_exactly(band, band_N, backdrive):
+    """Random and edge inputs (band edges, zeros, non-finite values), with and without i_meas."""
+    cfg = ControllerConfig.from_dict(
+        {"hold_band": band, "hold_band_N": band_N, "backdrive_current_A": backdrive}
+    )
+    n = 16
+    sec = ClippedOptimal(cfg, n)
+    rng = np.random.default_rng(7)
+    level = np.zeros(n)
+    seen = set()
+    for step in range(600):
+        fd = rng.normal(0, 1e4, n)
+        fm = fd * rng.choice([-1.0, 0.0, 0.5, 0.95, 1.0, 1.05, 1.5, 1.0 + band, 1.0 - band], n)
+        fm += rng.choice([0.0, band_N, -band_N], n) * np.sign(fd)
+        fd[rng.random(n) < 0.05] = rng.choice([0.0, band_N, np.inf, -np.inf, np.nan])
+        fm[rng.random(n) < 0.05] = rng.choice([0.0, np.inf, -np.inf, np.nan, 1e-310])
+        im = None
+        if step % 3:
+            im = rng.choice([-0.5, 0.0, 1.0, 2.5, 2.4999, 3.0, 7.5, np.nan], n)
+        with np.errstate(invalid="ignore", over="ignore"):  # inf * 0, inf - inf on purpose
+            want, act, level = reference_command(cfg, level, fd, fm, im)
+            got = sec.command(fd, fm, im)
+        assert np.array_equal(got, want, equal_nan=True)
+        assert np.array_equal(sec.last_action, act)
+        assert np.array_equal(sec.hold_level, level)
+        seen |= set(act.tolist())
+    assert seen == {OVERDRIVE, HOLD, BACKDRIVE}

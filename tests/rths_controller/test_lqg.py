@@ -152,3 +152,24 @@ def test_line_mass_of_the_noise_model():
     bare = beam_model()
     object.__setattr__(bare, "meta", {"ctrl_x_m": bare.meta["ctrl_x_m"], "span_m": 23.05})
     assert line_mass_kg(bare) == pytest.approx(11.7e3 * 23.05, rel=1e-12)
+
+
+def test_fused_step_is_the_two_step_estimator(beam):
+    """The one-product step equals time update + measurement update + LQR to round-off."""
+    d = design_lqg(beam, ControllerConfig(), DT)
+    ctl = LQGController(d)
+    rng = np.random.default_rng(11)
+    x_post = np.zeros(d.n_states)
+    worst = 0.0
+    for k in range(400):
+        y = rng.normal(0, 2e-5, 3)
+        f_prev = rng.normal(0, 1e4, 2)  # nonzero at k = 0 too: the first prior ignores it
+        x_prior = np.zeros(d.n_states) if k == 0 else d.Ad @ x_post + d.Bd @ f_prev
+        x_post = x_prior + d.M @ (y - d.Cy @ x_prior)
+        want = -(d.K @ x_post)
+        got = ctl.desired(k, y, f_prev)
+        worst = max(worst, np.abs(got - want).max() / np.abs(want).max())
+        assert np.allclose(ctl.estimate(), x_post, rtol=1e-10, atol=1e-12 * np.abs(x_post).max())
+    assert worst < 1e-10
+    first = LQGController(d).desired(0, [1e-6, 0, 0], [1e4, 1e4])
+    assert np.array_equal(first, LQGController(d).desired(0, [1e-6, 0, 0], [0, 0]))

@@ -293,35 +293,74 @@ class LQGController:
     ``strains``: the three sensor strains ``y[k]`` (m/m) in ``design.sensor_names`` order;
     ``f_prev``: the measured forces ``f[k-1]`` (N; zeros at k = 0).  Deterministic: the state
     is the estimate only; :meth:`reset` returns to the zero initial estimate.
+
+    One step is the time update, the measurement update and the LQR gain of the module
+    docstring, fused algebraically into one precomputed affine map of the stacked vector
+    ``s = [x_hat[k-1|k-1]; f[k-1]; y[k]]``::
+
+        x_hat[k|k] = (I - M Cy) Ad x_hat[k-1|k-1] + (I - M Cy) Bd f[k-1] + M y[k]
+        f_des[k]   = -K x_hat[k|k]
+
+    i.e. ``[x_hat[k|k]; f_des[k]] = G s`` with ``G = [Phi; -K Phi]``, ``Phi = [(I - M Cy) Ad,
+    (I - M Cy) Bd, M]`` (:attr:`step_matrix`): one matrix-vector product per step.  At k = 0 the
+    prior is zero (``x_hat[0|0] = M y[0]``).  The result equals the two-step form to round-off.
     """
 
     def __init__(self, design: LQGDesign):
-        self.design = design
+        self.design = d = design
+        n, nd, ny = d.n_states, d.Bd.shape[1], d.Cy.shape[0]
+        self._n, self._nd, self._ny = n, nd, ny
+        ImC = np.eye(n) - d.M @ d.Cy
+        Phi = np.hstack([ImC @ d.Ad, ImC @ d.Bd, d.M])
+        self.step_matrix = np.ascontiguousarray(np.vstack([Phi, -d.K @ Phi]))
+        # two stacked vectors [x; f; y] used in turn: the product of one lands in the first
+        # n + nd entries of the other ([x_hat[k|k]; f_des[k]]), whose f slot is refilled next step
+        self._s = [np.zeros(n + nd + ny), np.zeros(n + nd + ny)]
+        self._out = [s[: n + nd] for s in self._s]
         self.reset()
 
     def reset(self) -> None:
-        self.x_post = np.zeros(self.design.n_states)  # x_hat[k-1|k-1]
+        for s in self._s:
+            s[:] = 0.0
+        self._cur = 0
         self._k_last: int | None = None
+
+    @property
+    def x_post(self) -> np.ndarray:
+        """x_hat[k|k] of the last step (a view; zeros before the first step)."""
+        return self._s[self._cur][: self._n]
 
     def desired(self, k: int, strains, f_prev) -> np.ndarray:
         d = self.design
-        y = np.asarray(strains, dtype=float).reshape(-1)
         f = np.asarray(f_prev, dtype=float).reshape(-1)
-        if y.shape[0] != d.Cy.shape[0]:
-            raise ValueError(f"controller: expected {d.Cy.shape[0]} strains, got {y.shape[0]}")
-        if f.shape[0] != d.Bd.shape[1]:
-            raise ValueError(f"controller: expected {d.Bd.shape[1]} damper forces, got {f.shape[0]}")
-        if self._k_last is not None and k != self._k_last + 1:
+        if f.shape[0] != self._nd:
+            raise ValueError(f"controller: expected {self._nd} damper forces, got {f.shape[0]}")
+        return self._step(k, strains, f).copy()
+
+    def _step(self, k: int, strains, f: np.ndarray) -> np.ndarray:
+        """One step on the checked forces; returns a view of f_des valid until the next step."""
+        y = np.asarray(strains, dtype=float)
+        if y.ndim != 1:
+            y = y.reshape(-1)
+        if y.shape[0] != self._ny:
+            raise ValueError(f"controller: expected {self._ny} strains, got {y.shape[0]}")
+        if self._k_last is None:
+            if k != 0:
+                raise ValueError(f"controller: first step must be k = 0, got {k}")
+        elif k != self._k_last + 1:
             raise ValueError(f"controller: step {k} after step {self._k_last} (steps must be consecutive)")
-        if self._k_last is None and k != 0:
-            raise ValueError(f"controller: first step must be k = 0, got {k}")
+        n, nd = self._n, self._nd
+        s = self._s[self._cur]
         if k == 0:
-            x_prior = np.zeros(d.n_states)  # nothing known before the first sample
+            s[: n + nd] = 0.0  # nothing known before the first sample
         else:
-            x_prior = d.Ad @ self.x_post + d.Bd @ f
-        self.x_post = x_prior + d.M @ (y - d.Cy @ x_prior)
+            s[n : n + nd] = f
+        s[n + nd :] = y
+        self._cur ^= 1
+        out = self._out[self._cur]
+        np.dot(self.step_matrix, s, out=out)
         self._k_last = k
-        return -(d.K @ self.x_post)
+        return out[n:]
 
     def estimate(self) -> np.ndarray:
         """The current a-posteriori state estimate x_hat[k|k]."""

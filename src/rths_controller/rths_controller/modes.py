@@ -58,7 +58,9 @@ class Controller:
         if int(k) != self._k_next:
             raise ValueError(f"controller: got step {k}, expected step {self._k_next}")
         self._k_next += 1
-        f = np.asarray(f_prev, dtype=float).reshape(-1)
+        f = np.asarray(f_prev, dtype=float)
+        if f.ndim != 1:
+            f = f.reshape(-1)
         if f.shape[0] != self.n_dampers:
             raise ValueError(f"controller: expected {self.n_dampers} damper forces, got {f.shape[0]}")
         return f
@@ -106,9 +108,16 @@ class Semiactive(Controller):
 
     def step(self, k, strains, f_prev, i_prev=None):
         f = self._check(k, f_prev)
-        f_des = self.primary.desired(k, strains, f)
-        currents = self.secondary.command(f_des, f, i_prev)
-        self.last_desired = f_des
+        im = None
+        if i_prev is not None:
+            im = np.asarray(i_prev, dtype=float)
+            if im.ndim != 1:
+                im = im.reshape(-1)
+            if im.shape[0] != self.n_dampers:
+                raise ValueError(f"clipped-optimal: expected {self.n_dampers} currents, got {im.shape[0]}")
+        f_des = self.primary._step(k, strains, f)  # a view into the estimator's buffer
+        currents = self.secondary._command(f_des, f, im)
+        self.last_desired = f_des.copy()
         self.last_action = self.secondary.last_action
         return currents
 
