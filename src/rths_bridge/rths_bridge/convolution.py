@@ -149,6 +149,22 @@ class ConvolutionEngine:
         return y
 
 
+def _index_view(idx):
+    """``idx`` (integer indices) as a slice when it is an increasing arithmetic progression.
+
+    ``y[_index_view(idx)]`` selects the same elements as ``y[idx]``; a slice gives a view (no
+    gather, no temporary).  Otherwise ``idx`` itself is returned.
+    """
+    idx = np.asarray(idx, dtype=int).reshape(-1)
+    if idx.size == 1 and idx[0] >= 0:
+        return slice(int(idx[0]), int(idx[0]) + 1)
+    if idx.size >= 2 and idx[0] >= 0:
+        step = int(idx[1] - idx[0])
+        if step > 0 and np.all(np.diff(idx) == step):
+            return slice(int(idx[0]), int(idx[-1]) + 1, step)
+    return idx
+
+
 class InterfaceMap:
     """The interface command of ARCHITECTURE step 2 from the engine's outputs.
 
@@ -175,12 +191,20 @@ class InterfaceMap:
         self.brace_rate = bool(brace_rate)
         self.disp = np.zeros(n)
         self.vel = np.zeros(n)
+        self._tmp = np.zeros(n)
+        self._sel_disp = _index_view(self.i_disp)  # slices where regular: views, no gather
+        self._sel_vel = _index_view(self.i_vel)
 
     def compute(self, y, f_prev, f_prev2):
         """(displacement_cmd, velocity_cmd), each (n_dampers,), internal buffers."""
-        np.take(y, self.i_disp, out=self.disp)
-        np.take(y, self.i_vel, out=self.vel)
-        self.disp -= self.inv_k * f_prev
+        tmp = self._tmp
+        np.multiply(self.inv_k, f_prev, out=tmp)
+        np.subtract(y[self._sel_disp], tmp, out=self.disp)  # y_disp - inv_k f[k-1]
         if self.brace_rate:
-            self.vel -= self.inv_k * (f_prev - f_prev2) / self.dt
+            np.subtract(f_prev, f_prev2, out=tmp)
+            np.multiply(self.inv_k, tmp, out=tmp)
+            np.divide(tmp, self.dt, out=tmp)
+            np.subtract(y[self._sel_vel], tmp, out=self.vel)  # y_vel - inv_k (f[k-1] - f[k-2]) / dt
+        else:
+            self.vel[:] = y[self._sel_vel]
         return self.disp, self.vel
