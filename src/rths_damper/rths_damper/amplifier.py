@@ -60,8 +60,13 @@ class AmplifierCoil:
         self._i_start = np.zeros(self.n)
         self.target = np.zeros(self.n)  # current target i* of the last step (A)
         # constants and work buffers of advance()
-        self._xp = np.ascontiguousarray(self._pts[:, 0])
-        self._fp = np.ascontiguousarray(self._pts[:, 1])
+        # the table mirrored to negative currents: np.interp(i, xp, fp) = L(|i|)
+        xs, Ls = self._pts[:, 0], self._pts[:, 1]
+        if xs[0] == 0.0:
+            xs, Ls = np.concatenate([-xs[:0:-1], xs]), np.concatenate([Ls[:0:-1], Ls])
+        else:
+            xs, Ls = np.concatenate([-xs[::-1], xs]), np.concatenate([Ls[::-1], Ls])
+        self._xp, self._fp = xs, Ls
         n = self.n
         kp, rff, R = self.amp.loop_gain_V_per_A, self.amp.feedforward_resistance_ohm, self.R
         i_sat = self.v_max / R
@@ -74,7 +79,6 @@ class AmplifierCoil:
         self._UDL = np.zeros((3, n))
         self._fp_mid = self._fp / (0.5 * self.h)  # L / (h/2), for the mid-sub-step predictor
         self._v = np.zeros(n)
-        self._L = np.zeros(n)
         self._w = np.zeros(n)
         self._ffk = np.zeros(n)
 
@@ -123,7 +127,7 @@ class AmplifierCoil:
         self._i_start[:] = i
         T = self.target
         T[:] = target_A
-        B, E, UDL, v, L, w, ffk = self._B, self._E, self._UDL, self._v, self._L, self._w, self._ffk
+        B, E, UDL, v, w, ffk = self._B, self._E, self._UDL, self._v, self._w, self._ffk
         xp = self._xp
         mul(T, (rff + kp) / (kp + R), out=B[2])  # i_inf: equilibrium of the unsaturated loop
         mul(T, rff + kp, out=ffk)
@@ -136,11 +140,9 @@ class AmplifierCoil:
             mn(v, vmax, out=v)
             mul(i, R, out=w)
             sub(v, w, out=w)
-            np.abs(i, out=L)
-            w /= interp(L, xp, self._fp_mid)  # (h/2) (v - R i) / L(i)
+            w /= interp(i, xp, self._fp_mid)  # (h/2) (v - R i) / L(|i|)
             w += i
-            np.abs(w, out=L)
-            np.divide(self._mh3, interp(L, xp, self._fp), out=E)
+            np.divide(self._mh3, interp(w, xp, self._fp), out=E)
             np.exp(E, out=E)
             sub(i, B, out=UDL)
             UDL *= E

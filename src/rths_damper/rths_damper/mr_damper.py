@@ -175,33 +175,36 @@ class TanhDamper:
             j0, j2 = 2 * m, 2 * m + 2
             rows += [Wx[j0] + g * Wv[j0], Wv[j0] + g * Wa[j0],
                      Wx[j2] - g * Wv[j0], Wv[j2] - g * Wa[j0]]
-        self._Wu = np.array(rows)  # (4 ns, 4): rows (x-like, xdot-like) of U1[0], U2[0], U1[1], ...
-        self._Y = np.zeros((4 * ns, n))
-        Yr = self._Y.reshape(2 * ns, 2, n)
-        self._Yx, self._Yv = Yr[:, 0], Yr[:, 1]
-        self._U = np.zeros((2 * ns, n))  # U1[0], U2[0], U1[1], U2[1], ...
-        self._Ut = np.zeros((2 * ns, n))
+        # U = _Wq @ [k1/m0 * motion; c1/m0 * motion]  (rows U1[0], U2[0], U1[1], U2[1], ...)
+        self._Wq = np.array([np.concatenate([rows[2 * r], rows[2 * r + 1]])
+                             for r in range(2 * ns)])
+        self._QM = np.zeros((2, 4, n))
+        self._QM8 = self._QM.reshape(8, n)
+        self._U = np.zeros((2 * ns, n))
+        self._Urows = [(self._U[2 * m], self._U[2 * m + 1]) for m in range(ns)]
         self._pow = np.ones((5, n))  # i^0 .. i^4
-        self._P = np.zeros((7, n))  # K, C, f0, k1, c1, m0, Vref
-        # Q rows: a, b, q, k1/m0, c1/m0, q/Vref, 1/Vref, 1
+        # P rows: K, C, k1, c1, f0, m0, Vref (SI)
+        self._coefF = self._coefR[[0, 1, 3, 4, 2, 5, 6]]
+        self._P = np.zeros((7, n))
+        # Q rows: a = K/m0, b = C/m0, k1/m0, c1/m0, q = f0/m0, 1, q/Vref, 1/Vref
         self._Q = np.ones((8, n))
-        self._inv_m = np.zeros(n)
+        self._Q34 = self._Q[2:4].reshape(2, 1, n)
         # per-step coefficients, rows of _Lc @ Q:
         #   0 c0 = 1 + g (g a + b + q/Vref),  1 e = g q/Vref,  2 h/Vref,
         #   3:6 C1 = (q, a, bga = b + g a)                           times (th, x0, v0),
         #   6:10 C2 = (a, beta = a (h - g) + b, delta = 2 a g (h - g) + b h + 2, q)
         #                                                           times (x0, v0, kv, th2)
         L = np.zeros((10, 8))
-        L[0, [0, 1, 5, 7]] = g * g, g, g, 1.0
-        L[1, 5] = g
-        L[2, 6] = h
-        L[3, 2] = 1.0
+        L[0, [0, 1, 6, 5]] = g * g, g, g, 1.0
+        L[1, 6] = g
+        L[2, 7] = h
+        L[3, 4] = 1.0
         L[4, 0] = 1.0
         L[5, [0, 1]] = g, 1.0
         L[6, 0] = 1.0
         L[7, [0, 1]] = h - g, 1.0
-        L[8, [0, 1, 7]] = 2.0 * g * (h - g), h, 2.0
-        L[9, 2] = 1.0
+        L[8, [0, 1, 5]] = 2.0 * g * (h - g), h, 2.0
+        L[9, 4] = 1.0
         self._Lc = L
         self._coef = np.zeros((10, n))
         c = self._coef
@@ -255,7 +258,6 @@ class TanhDamper:
         if cfg.scheme != "ros2":
             return self._advance_generic(*motion, current_A)
         M = motion
-        np.dot(self._Wu, M, out=self._Y)
         pw = self._pow
         i = pw[1]
         np.abs(current_A, out=i)
@@ -264,27 +266,20 @@ class TanhDamper:
         np.multiply(i, i, out=pw[2])
         np.multiply(pw[2], i, out=pw[3])
         np.multiply(pw[2], pw[2], out=pw[4])
-        P = self._P
-        np.dot(self._coefR, pw, out=P)
-        Q = self._Q
-        np.divide(1.0, P[5], out=self._inv_m)
-        np.multiply(P[:5], self._inv_m, out=Q[:5])
-        ivr = Q[6]
-        np.divide(1.0, P[6], out=ivr)
-        np.multiply(Q[2], ivr, out=Q[5])
-        coef = self._coef
-        np.dot(self._Lc, Q, out=coef)
+        P, Q = self._P, self._Q
+        np.dot(self._coefF, pw, out=P)
+        np.divide(P[:5], P[5], out=Q[:5])
+        np.divide(Q[4:6], P[6], out=Q[6:8])
+        ivr = Q[7]
+        np.dot(self._Lc, Q, out=self._coef)
         c0, e, hivr, C1, C2 = self._cviews
-        U, Ut = self._U, self._Ut
-        np.multiply(self._Yx, Q[3], out=U)
-        np.multiply(self._Yv, Q[4], out=Ut)
-        U += Ut
-        Z = self._Z
+        np.multiply(self._Q34, M, out=self._QM)
+        np.dot(self._Wq, self._QM8, out=self._U)
         th, S, v0, kv, th2, kv2, Z1, Z2, Zm, Pr3, Pr4 = self._views
         w0, w, D, T2, Cm = self._w0, self._w, self._D, self._T2, self._Cm
         mul, sub, div, tanh, red, dot = (np.multiply, np.subtract, np.divide, np.tanh,
                                          np.add.reduce, np.dot)
-        for m in range(cfg.substeps):
+        for U1, U2 in self._Urows:
             mul(v0, ivr, out=w0)
             tanh(w0, out=th)
             mul(th, th, out=w)
@@ -292,20 +287,19 @@ class TanhDamper:
             sub(c0, w, out=D)
             mul(C1, Z1, out=Pr3)
             red(Pr3, axis=0, out=w)
-            sub(U[2 * m], w, out=w)
+            sub(U1, w, out=w)
             div(w, D, out=kv)
             mul(kv, hivr, out=w)
             w += w0
             tanh(w, out=th2)
             mul(C2, Z2, out=Pr4)
             red(Pr4, axis=0, out=w)
-            sub(U[2 * m + 1], w, out=w)
+            sub(U2, w, out=w)
             div(w, D, out=kv2)
             dot(Cm, Zm, out=T2)
             S += T2
-        M23 = M[2:4]
-        sub(M23, S, out=T2)  # f = k1 (x - x0) + c1 (xdot - x0dot)
-        T2 *= P[3:5]
+        sub(M[2:4], S, out=T2)  # f = k1 (x - x0) + c1 (xdot - x0dot)
+        T2 *= P[2:4]
         np.add(T2[0], T2[1], out=self.force)
         return self.force
 

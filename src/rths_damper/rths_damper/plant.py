@@ -121,8 +121,12 @@ class Plant:
         # the current-command row only counts for current commands (clip note)
         s, v = 1.0 / self._lim.stroke_m, 1.0 / self._lim.velocity_m_per_s
         amp_lim = self.config.amplifier.current_limit_A
-        self._inv_lim = np.array([[s], [v], [1.0 / amp_lim], [v], [s]])
-        self._inv_lim_v = np.array([[s], [v], [0.0], [v], [s]])
+        # (row 3 holds x_d[k] - x_d[k-1]; its 1/dt is in the scale)
+        vr = v / self.dt
+        self._inv_lim = np.array([[s], [v], [1.0 / amp_lim], [vr], [s]])
+        self._inv_lim_v = np.array([[s], [v], [0.0], [vr], [s]])
+        self._amp_lim = amp_lim
+        self._rows = tuple(self._cmd)  # x_d, v_d, amplifier command, x_d step, x_c (views)
         self._scaled = np.zeros((5, self.n))
         self._ones3 = np.ones(3 * self.n)
         self._notes = np.zeros(self.n, dtype=np.uint32)
@@ -177,7 +181,7 @@ class Plant:
         except (ValueError, TypeError) as exc:
             raise ValueError(f"step: each command must be a number or an array of shape ({n},) "
                              f"({exc})") from None
-        x_d, v_d, amp_cmd = cmd[0], cmd[1], cmd[2]
+        x_d, v_d, amp_cmd, dx_d, x_c = self._rows
         lim = self._lim
 
         # 1. command checks (one reduction on the fast path) -----------------------------------
@@ -188,12 +192,11 @@ class Plant:
                 x_d[bad] = self.actuator.position[bad]
                 v_d[bad] = 0.0
                 amp_cmd[bad] = 0.0
-        x_c = self.actuator.compensate(x_d, v_d, out=cmd[4])
+        self.actuator.compensate(x_d, v_d, out=x_c)
         free = None if not self._latched else ~self.tripped  # None: no damper tripped
-        np.subtract(x_d, self._xd_prev, out=cmd[3])
-        cmd[3] *= 1.0 / self.dt
+        np.subtract(x_d, self._xd_prev, out=dx_d)
         chk = self._chk
-        np.abs(cmd, out=chk)  # |x_d|, |v_d|, |amplifier command|, |x_d rate|, |x_c|
+        np.abs(cmd, out=chk)  # |x_d|, |v_d|, |amplifier command|, |x_d step|, |x_c|
         if free is not None:
             chk[:2, ~free] = 0.0
             chk[3:, ~free] = 0.0
@@ -201,6 +204,7 @@ class Plant:
         # the scaling); the exact comparisons below then decide as before
         np.multiply(chk, self._inv_lim if use_current else self._inv_lim_v, out=self._scaled)
         if np.maximum.reduce(self._scaled, axis=None) > 1.0 - 1e-9:
+            chk[3] *= 1.0 / self.dt  # |x_d rate|
             peak = chk.max(axis=1)
             if peak[0] > lim.stroke_m or peak[4] > lim.stroke_m:
                 over = (chk[0] > lim.stroke_m) | (chk[4] > lim.stroke_m)
@@ -211,7 +215,7 @@ class Plant:
                 self._trip(fast, TRIP_VELOCITY,
                            f"velocity: |v_cmd| or |dx_cmd/dt| {max(peak[1], peak[3]):.4g} m/s "
                            f"> {lim.velocity_m_per_s} m/s")
-            amp_clipped = use_current and peak[2] > self.config.amplifier.current_limit_A
+            amp_clipped = use_current and peak[2] > self._amp_lim
         else:
             amp_clipped = False
         self._xd_prev[:] = x_d
@@ -220,7 +224,7 @@ class Plant:
         # 2. amplifier target ------------------------------------------------------------------
         if has_amp:
             if use_current:
-                lim_A = self.config.amplifier.current_limit_A
+                lim_A = self._amp_lim
                 np.maximum(amp_cmd, -lim_A, out=self._target)
                 np.minimum(self._target, lim_A, out=self._target)
                 if amp_clipped:
