@@ -1,6 +1,6 @@
 """Per-step cost of every core the 1024 Hz loop calls, on the default scenario (one run, one table).
 
-usage: ./rths test is not needed; run inside the project environment:
+usage (inside the project environment):
     bash -c 'source <(sed -n "/^enter_env()/,/^}/p" rths); ROOT=$PWD; VENV=$PWD/.venv; enter_env;
              python benchmarks/bench_step_budget.py [--steps 3000] [--json OUT]'
 
