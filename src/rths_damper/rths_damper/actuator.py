@@ -65,15 +65,19 @@ class ServoActuator:
         self._frac = D - self._d_int
         self._buf = np.zeros((self._d_int + 2, self.n))  # ring of compensated commands x_c
         self._head = 0
-        # state rows x, xdot, u_prev (delayed command at the previous step end), u (this one):
+        # state rows x, xdot and the two buffer samples of the delayed command at the previous
+        # step end and at this one, u = (1 - frac) b1 + frac b2:
         # [x, xdot] at the step end = _G @ _Z, one product (exact discretisation above)
         # (the rows prev_position, prev_velocity, position, velocity are ``motion``)
-        self._S = np.zeros((6, self.n))
+        self._S = np.zeros((8, self.n))
         self.motion = self._S[:4]
         self._prev, self._Z = self._S[:2], self._S[2:]
         self.prev_position, self.prev_velocity = self._prev
-        self.position, self.velocity, self._u_prev, self._u = self._Z
-        self._G = np.column_stack([self._Phi, self._Gu - self._Gr, self._Gr])
+        self.position, self.velocity = self._Z[0], self._Z[1]
+        self._u_prev, self._b = self._Z[2:4], self._Z[4:6]
+        f = self._frac
+        self._G = np.column_stack([self._Phi, (1.0 - f) * (self._Gu - self._Gr),
+                                   f * (self._Gu - self._Gr), (1.0 - f) * self._Gr, f * self._Gr])
         self._new = np.zeros((2, self.n))
         self._w = np.zeros(self.n)
         self.command = np.zeros(self.n)  # last compensated command x_c sent to the servo
@@ -131,16 +135,13 @@ class ServoActuator:
         nb = self._buf.shape[0]
         self._buf[self._head] = x_c
         # delayed sample: x_c[k - d] with d = d_int + frac (linear interpolation)
-        u = self._u
-        b0 = self._buf[(self._head - self._d_int) % nb]
+        buf, b = self._buf, self._b
+        b[0] = buf[(self._head - self._d_int) % nb]
         if self._frac > 0.0:
-            np.multiply(self._buf[(self._head - self._d_int - 1) % nb], self._frac, out=self._w)
-            np.multiply(b0, 1.0 - self._frac, out=u)
-            u += self._w
-        else:
-            u[:] = b0
+            b[1] = buf[(self._head - self._d_int - 1) % nb]
         self._head = (self._head + 1) % nb
+        Z = self._Z
         np.dot(self._G, Z, out=self._new)
         Z[:2] = self._new
-        Z[2] = u
+        self._u_prev[:] = b
         return self.position, self.velocity

@@ -72,15 +72,17 @@ class AmplifierCoil:
         i_sat = self.v_max / R
         # rows: +V_max bound (up), -V_max bound (down), linear loop, each of the form
         #   (i - B) exp(-h a / L) + B  with  B = i_sat, -i_sat, i_inf  and  a = R, R, kp + R
-        self._B = np.zeros((3, n))
+        # (row 3: (rff + kp) i*, the loop voltage's target part)
+        self._B4 = np.zeros((4, n))
+        self._B = self._B4[:3]
         self._B[0], self._B[1] = i_sat, -i_sat
+        self._c2 = np.array([[(rff + kp) / (kp + R)], [rff + kp]])
         self._mh3 = np.array([[-self.h * R], [-self.h * R], [-self.h * (kp + R)]])
         self._E = np.zeros((3, n))
         self._UDL = np.zeros((3, n))
         self._fp_mid = self._fp / (0.5 * self.h)  # L / (h/2), for the mid-sub-step predictor
         self._v = np.zeros(n)
         self._w = np.zeros(n)
-        self._ffk = np.zeros(n)
 
     def reset(self) -> None:
         self.current[:] = 0.0
@@ -127,10 +129,10 @@ class AmplifierCoil:
         self._i_start[:] = i
         T = self.target
         T[:] = target_A
-        B, E, UDL, v, w, ffk = self._B, self._E, self._UDL, self._v, self._w, self._ffk
+        B, E, UDL, v, w, ffk = self._B, self._E, self._UDL, self._v, self._w, self._B4[3]
         xp = self._xp
-        mul(T, (rff + kp) / (kp + R), out=B[2])  # i_inf: equilibrium of the unsaturated loop
-        mul(T, rff + kp, out=ffk)
+        # i_inf = (rff + kp) / (kp + R) i* (equilibrium of the unsaturated loop), (rff + kp) i*
+        mul(T, self._c2, out=self._B4[2:4])
         up, down, lin = UDL
         for _ in range(amp.substeps):
             # v = clip(rff i* + kp (i* - i)); L at the predicted mid-sub-step current

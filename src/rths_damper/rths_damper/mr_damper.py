@@ -261,7 +261,8 @@ class TanhDamper:
         pw = self._pow
         i = pw[1]
         np.abs(current_A, out=i)
-        np.maximum(i, cfg.current_min_A, out=i)
+        if cfg.current_min_A > 0.0:  # (max(|i|, 0) = |i|)
+            np.maximum(i, cfg.current_min_A, out=i)
         np.minimum(i, cfg.current_max_A, out=i)
         np.multiply(i, i, out=pw[2])
         np.multiply(pw[2], i, out=pw[3])
