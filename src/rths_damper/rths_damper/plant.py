@@ -117,17 +117,15 @@ class Plant:
         self._cmd3 = self._cmd[:3].reshape(-1)  # x_d, v_d, amplifier command (flat view)
         self._chk = np.zeros((5, self.n))  # |rows of _cmd|
         self._abs = np.zeros(self.n)
-        # the checks as one scaled peak: |value| / limit > 1 (exact comparisons when close);
+        # the checks as one peak: max(|row| - limit) > 0 (exact: a - b > 0 iff a > b);
         # the current-command row only counts for current commands (clip note)
-        s, v = 1.0 / self._lim.stroke_m, 1.0 / self._lim.velocity_m_per_s
+        st, vl = self._lim.stroke_m, self._lim.velocity_m_per_s
         amp_lim = self.config.amplifier.current_limit_A
-        # (row 3 holds x_d[k] - x_d[k-1]; its 1/dt is in the scale)
-        vr = v / self.dt
-        self._inv_lim = np.array([[s], [v], [1.0 / amp_lim], [vr], [s]])
-        self._inv_lim_v = np.array([[s], [v], [0.0], [vr], [s]])
+        self._lim_col = np.array([[st], [vl], [amp_lim], [vl], [st]])
+        self._lim_col_v = np.array([[st], [vl], [np.inf], [vl], [st]])
+        self._excess = np.zeros((5, self.n))
         self._amp_lim = amp_lim
-        self._rows = tuple(self._cmd)  # x_d, v_d, amplifier command, x_d step, x_c (views)
-        self._scaled = np.zeros((5, self.n))
+        self._rows = tuple(self._cmd)  # x_d, v_d, amplifier command, x_d rate, x_c (views)
         self._ones3 = np.ones(3 * self.n)
         self._notes = np.zeros(self.n, dtype=np.uint32)
         self._i_start = np.zeros(self.n)
@@ -181,7 +179,7 @@ class Plant:
         except (ValueError, TypeError) as exc:
             raise ValueError(f"step: each command must be a number or an array of shape ({n},) "
                              f"({exc})") from None
-        x_d, v_d, amp_cmd, dx_d, x_c = self._rows
+        x_d, v_d, amp_cmd, dx_d, x_c = self._rows  # (dx_d: the x_d rate)
         lim = self._lim
 
         # 1. command checks (one reduction on the fast path) -----------------------------------
@@ -195,16 +193,15 @@ class Plant:
         self.actuator.compensate(x_d, v_d, out=x_c)
         free = None if not self._latched else ~self.tripped  # None: no damper tripped
         np.subtract(x_d, self._xd_prev, out=dx_d)
+        dx_d *= 1.0 / self.dt
         chk = self._chk
-        np.abs(cmd, out=chk)  # |x_d|, |v_d|, |amplifier command|, |x_d step|, |x_c|
+        np.abs(cmd, out=chk)  # |x_d|, |v_d|, |amplifier command|, |x_d rate|, |x_c|
         if free is not None:
             chk[:2, ~free] = 0.0
             chk[3:, ~free] = 0.0
-        # one reduction decides whether any limit may be exceeded (margin for the rounding of
-        # the scaling); the exact comparisons below then decide as before
-        np.multiply(chk, self._inv_lim if use_current else self._inv_lim_v, out=self._scaled)
-        if np.maximum.reduce(self._scaled, axis=None) > 1.0 - 1e-9:
-            chk[3] *= 1.0 / self.dt  # |x_d rate|
+        # one reduction decides whether any limit is exceeded; the comparisons below say which
+        np.subtract(chk, self._lim_col if use_current else self._lim_col_v, out=self._excess)
+        if np.fmax.reduce(self._excess, axis=None) > 0.0:  # (fmax: a NaN hides no other row)
             peak = chk.max(axis=1)
             if peak[0] > lim.stroke_m or peak[4] > lim.stroke_m:
                 over = (chk[0] > lim.stroke_m) | (chk[4] > lim.stroke_m)
