@@ -129,6 +129,7 @@ class Plant:
         self._ones3 = np.ones(3 * self.n)
         self._notes = np.zeros(self.n, dtype=np.uint32)
         self._i_start = np.zeros(self.n)
+        self._latch_changed()
         self.k_next = 0
 
     # ---- public API -------------------------------------------------------------------------
@@ -142,6 +143,7 @@ class Plant:
         self._xd_prev[:] = 0.0
         self._messages.clear()
         self._latched = False
+        self._latch_changed()
         self.k_next = 0
 
     def safe_state(self, reason: str = "requested") -> PlantStatus:
@@ -191,14 +193,15 @@ class Plant:
                 v_d[bad] = 0.0
                 amp_cmd[bad] = 0.0
         self.actuator.compensate(x_d, v_d, out=x_c)
-        free = None if not self._latched else ~self.tripped  # None: no damper tripped
+        free = None if not self._latched else self._free  # None: no damper tripped
         np.subtract(x_d, self._xd_prev, out=dx_d)
         dx_d *= 1.0 / self.dt
         chk = self._chk
         np.abs(cmd, out=chk)  # |x_d|, |v_d|, |amplifier command|, |x_d rate|, |x_c|
         if free is not None:
-            chk[:2, ~free] = 0.0
-            chk[3:, ~free] = 0.0
+            held = self._held
+            chk[:2, held] = 0.0
+            chk[3:, held] = 0.0
         # one reduction decides whether any limit is exceeded; the comparisons below say which
         np.subtract(chk, self._lim_col if use_current else self._lim_col_v, out=self._excess)
         if np.fmax.reduce(self._excess, axis=None) > 0.0:  # (fmax: a NaN hides no other row)
@@ -216,7 +219,7 @@ class Plant:
         else:
             amp_clipped = False
         self._xd_prev[:] = x_d
-        hold = self.tripped if self._latched else None
+        hold = self._held.copy() if self._latched else None
 
         # 2. amplifier target ------------------------------------------------------------------
         if has_amp:
@@ -247,22 +250,30 @@ class Plant:
         i_start *= 0.5
         force = self.damper.advance_stacked(act.motion, i_start)
         if np.maximum.reduce(np.abs(force, out=self._abs)) > lim.force_N:
-            big = (np.abs(force) > lim.force_N) & ~self.tripped
+            big = (np.abs(force) > lim.force_N) & self._free
             if big.any():
                 self._trip(big, TRIP_FORCE, f"force: |f| {np.abs(force).max():.6g} N "
                                             f"> {lim.force_N:.6g} N")
+        # (step notes are NOTE_* bits only: the codes depend on the latched trips alone)
         if note == -1:
-            status = self.status(self._notes)
-        elif note == 0 and not self._latched:
-            status = PlantStatus(np.zeros(n, np.uint8), np.zeros(n, np.uint32), False, ())
+            flags = self._flags | self._notes
+        elif note == 0:
+            flags = self._flags.copy()
         else:
-            status = self.status(np.full(n, note, np.uint32))
+            flags = self._flags | np.uint32(note)
+        status = PlantStatus(self._codes.copy(), flags, self._latched_any, self._messages_t)
         return PlantMeasurement(force.copy(), act.position.copy(), i_end.copy(), status)
 
     # ---- internals --------------------------------------------------------------------------
-    def _clip_peak(self, amp_cmd: np.ndarray) -> bool:
-        lim = self.config.amplifier.current_limit_A
-        return bool(amp_cmd.max() > lim or amp_cmd.min() < -lim)
+    def _latch_changed(self) -> None:
+        """Cache what the latched flags imply (after a trip or a reset)."""
+        f = self._flags
+        self._held = (f & TRIP_MASK) != 0
+        self._free = ~self._held
+        self._codes = np.where((f & TRIP_NONFINITE) != 0, STATUS_REJECTED,
+                               np.where(self._held, STATUS_INTERLOCK, STATUS_OK)).astype(np.uint8)
+        self._latched_any = bool(self._held.any())
+        self._messages_t = tuple(self._messages)
 
     def _trip(self, mask: np.ndarray, flag: int, message: str) -> None:
         before = self.tripped
@@ -277,3 +288,4 @@ class Plant:
             idx = np.flatnonzero(mask & ~before)
             self._messages.append(f"{message} [damper {', '.join(map(str, idx))}]")
         self._target[self.tripped] = 0.0
+        self._latch_changed()
