@@ -121,9 +121,7 @@ class AmplifierCoil:
 
         Same scheme as :meth:`_advance_reference` (the plain form), with preallocated buffers."""
         amp = self.amp
-        R, h = self.R, self.h
-        kp, rff = amp.loop_gain_V_per_A, amp.feedforward_resistance_ohm
-        vmax = self.v_max
+        R, kp, vmax = self.R, amp.loop_gain_V_per_A, self.v_max
         mul, sub, mx, mn, interp = np.multiply, np.subtract, np.maximum, np.minimum, np.interp
         i = self.current  # read until overwritten by the sub-step's result
         self._i_start[:] = i

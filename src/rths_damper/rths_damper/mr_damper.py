@@ -151,10 +151,10 @@ class TanhDamper:
             self._init_ros2()
 
     def _init_ros2(self) -> None:
-        """Constants and work buffers of the ROS2 fast path (:meth:`_advance_ros2`).
+        """Constants and work buffers of the ROS2 step path (:meth:`advance_stacked`).
 
-        The scheme is the one of the generic loop in :meth:`advance`, with the stage algebra
-        folded (same arithmetic up to round-off): with kx = v0 + g kv, xs = x0 + h kx,
+        The scheme is the one of the plain loop in :meth:`_advance_generic`, with the stage
+        algebra folded (same arithmetic up to round-off) and every array preallocated: with kx = v0 + g kv, xs = x0 + h kx,
         vs = v0 + h kv and rx = vs - 2 kx eliminated, one sub-step is::
 
             D   = 1 + g (g a + b + q/Vref) - g q/Vref tanh^2(v0/Vref)       (det of W)
@@ -163,7 +163,7 @@ class TanhDamper:
                    - q tanh((v0 + h kv)/Vref)) / D
             x0 += h v0 + h/2 (g + h) kv + h/2 g kv2,   v0 += 3h/2 kv + h/2 kv2
         """
-        n, ns, h, dt = self.n, self.config.substeps, self.h, self.dt
+        n, ns, h = self.n, self.config.substeps, self.h
         g = self._GAMMA * h
         # forcing at the sub-step nodes from the (x, xdot, xddot) rows of _Wall:
         #   U1[m] = k1/m0 (x + g xdot)[2m] + c1/m0 (xdot + g xddot)[2m]
@@ -247,7 +247,7 @@ class TanhDamper:
         return self._advance_generic(xa, va, xb, vb, current_A)
 
     def _advance_ros2(self, xa, va, xb, vb, current_A) -> np.ndarray:
-        """ROS2 step (scheme of :meth:`_init_ros2`)."""
+        """ROS2 step (scheme of :meth:`_init_ros2`) from separate motion arrays."""
         M = self._motion
         M[0], M[1], M[2], M[3] = xa, va, xb, vb
         return self.advance_stacked(M, current_A)
