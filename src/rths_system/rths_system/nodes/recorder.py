@@ -1,5 +1,7 @@
 """Recorder node: every rths topic, raw CDR, into a rosbag2 bag (mcap) written with rosbags.
 
+The writing itself happens in a writer process (:mod:`rths_system.bagwriter`), so that the
+graph's 1024 Hz loop never waits for mcap work.
 Parameters: ``bag_path`` (the bag directory to create; must not exist), ``storage`` (mcap|sqlite3),
 ``scenario_file`` (copied into the bag directory as scenario.yaml), ``meta_json`` (JSON text
 written as rths_meta.json: artifact hash, mode, layout, ...), ``drain_s``.  The latency monitor
@@ -9,12 +11,10 @@ ends, by DONE, by a FAULT of any node, or by SIGINT/SIGTERM.
 
 from __future__ import annotations
 
-import collections
 import json
 import pathlib
 import shutil
 import sys
-import threading
 import time
 
 from rclpy.qos import QoSProfile
@@ -22,7 +22,6 @@ from rclpy.qos import QoSProfile
 import rths_interfaces.msg as M
 from diagnostic_msgs.msg import DiagnosticArray
 from rths_common import topics
-from rths_common.msgtypes import rths_typestore
 from rths_common.node import RthsNode, main_single
 
 _CLASSES = {
@@ -38,7 +37,7 @@ _CLASSES = {
 class RecorderNode(RthsNode):
     def __init__(self):
         super().__init__("recorder")
-        from rosbags.rosbag2 import StoragePlugin, Writer
+        from rths_system.bagwriter import BagWriterProcess
 
         self.bag_path = pathlib.Path(self.declare_parameter("bag_path", "").value)
         if not str(self.bag_path) or str(self.bag_path) == ".":
@@ -47,51 +46,40 @@ class RecorderNode(RthsNode):
         scenario_file = self.declare_parameter("scenario_file", "").value
         meta_json = self.declare_parameter("meta_json", "{}").value
         self.drain_s = float(self.declare_parameter("drain_s", 0.5).value)
-        plugin = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}[storage]
         self.bag_path.parent.mkdir(parents=True, exist_ok=True)
-        store = rths_typestore()
-        self.writer = Writer(self.bag_path, version=9, storage_plugin=plugin)
-        self.writer.open()
-        self._queue = collections.deque()
-        self._stop_writer = threading.Event()
-        self._writer_thread = threading.Thread(target=self._write_loop, name="bag-writer", daemon=True)
-        # The writer thread holds the GIL while rosbags assembles mcap chunks; a short switch
-        # interval bounds how long the 1024 Hz loop (same process, composed layout) waits for it.
-        sys.setswitchinterval(float(self.declare_parameter("gil_switch_interval_s", 0.0002).value))
+        topic_list = [(t, topics.RTHS_TOPICS[t]) for t in _CLASSES] + [
+            (topics.DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray")]
+        # The mcap work runs in a writer process of its own (rths_system.bagwriter), not in the
+        # graph's process: a callback here is one pipe write.
+        self.writer = BagWriterProcess(self.bag_path, topic_list, storage)
         self.counts = {}
+        self._closed = False
         subs = []
-        for topic, cls in _CLASSES.items():
-            conn = self.writer.add_connection(topic, topics.RTHS_TOPICS[topic], typestore=store)
-            subs.append(self.create_subscription(cls, topic, self._make_cb(topic, conn), self.qos, raw=True))
-        dconn = self.writer.add_connection(topics.DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", typestore=store)
-        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._make_cb(topics.DIAGNOSTICS, dconn), QoSProfile(depth=10), raw=True)
+        for cid, topic in enumerate(_CLASSES):
+            subs.append(self.create_subscription(_CLASSES[topic], topic, self._make_cb(topic, cid), self.qos, raw=True))
+        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._make_cb(topics.DIAGNOSTICS, len(_CLASSES)),
+                                 QoSProfile(depth=10), raw=True)
         self.require_matched(subscriptions=subs[:-1])  # heartbeat publishers exist once anyone is up
         if scenario_file:
             shutil.copyfile(scenario_file, self.bag_path / "scenario.yaml")
         (self.bag_path / "rths_meta.json").write_text(json.dumps(json.loads(meta_json), indent=1))
-        self._closed = False
-        self._writer_thread.start()
 
-    def _make_cb(self, topic, conn):
-        q = self._queue
+    def _make_cb(self, topic, cid):
+        write = self.writer.write
         counts = self.counts
         counts[topic] = 0
 
         def cb(raw: bytes):
-            # The executor thread only queues (a few us); the writer thread does the mcap work.
-            q.append((conn, time.time_ns(), raw))
-            counts[topic] += 1
+            if self._closed:
+                return
+            try:
+                write(cid, time.time_ns(), raw)
+                counts[topic] += 1
+            except OSError as exc:  # the writer process is gone: say so once, keep the loop alive
+                self.get_logger().error(f"bag writer lost ({exc}); recording stopped")
+                self._closed = True
 
         return cb
-
-    def _write_loop(self):
-        q, w = self._queue, self.writer
-        while True:
-            while q:
-                conn, t, raw = q.popleft()
-                w.write(conn, t, raw)
-            if self._stop_writer.wait(0.01) and not q:
-                return
 
     def on_stop(self, fault, source):
         if getattr(self, "_stopping", False):
@@ -105,12 +93,11 @@ class RecorderNode(RthsNode):
         self.finish(self.final_state or 0, announce=False)
 
     def close(self):
-        if not self._closed:
+        if not self._closed or not self.writer.closed:
             self._closed = True
-            self._stop_writer.set()
-            self._writer_thread.join(30)
-            self.writer.close()
-            self.get_logger().info(f"bag {self.bag_path} closed: {sum(self.counts.values())} messages")
+            n = self.writer.close()
+            self.get_logger().info(f"bag {self.bag_path} closed: {n} messages written "
+                                   f"({sum(self.counts.values())} received)")
 
 
 def main(args=None):
