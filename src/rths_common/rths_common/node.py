@@ -19,6 +19,7 @@ from __future__ import annotations
 import array
 import gc
 import signal
+import sys
 import time
 
 import numpy as np
@@ -227,7 +228,13 @@ def spin_until_finished(nodes, executor_kind: str = "events", timeout_s: float |
 
 def main_single(node_factory, args=None, what: str = "rths node") -> int:
     """The ``main()`` of one node as its own process (what ``ros2 run`` starts)."""
-    require_sandbox(what)
+    from rths_common.sandbox import SandboxError
+
+    try:
+        require_sandbox(what)
+    except SandboxError as exc:
+        print(f"{what}: {exc}", file=sys.stderr)
+        return 2
     rclpy.init(args=args)
     try:
         node = node_factory()

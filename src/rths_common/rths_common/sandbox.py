@@ -124,7 +124,16 @@ def main(argv: list[str] | None = None) -> int:
     cmd = a.cmd[1:] if a.cmd[:1] == ["--"] else a.cmd
     if not cmd:
         p.error("no command given")
-    proc = run(cmd, domain_id=a.domain_id)
+    child = popen(cmd, domain_id=a.domain_id)
+    try:
+        rc = child.wait()
+    except KeyboardInterrupt:  # Ctrl-C reached the child too (same process group): let it stop
+        try:
+            rc = child.wait(10)
+        except subprocess.TimeoutExpired:
+            child.kill()
+            rc = child.wait()
+    proc = subprocess.CompletedProcess(cmd, rc)
     if proc.returncode != 0 and proc.returncode == 1 and os.geteuid() != 0:
         print(f"sandbox: {shlex.join(cmd)} failed; creating namespaces needs root", file=sys.stderr)
     return proc.returncode
