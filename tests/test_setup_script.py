@@ -9,7 +9,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 def test_failing_setup_step_names_step_and_command(tmp_path):
     req = tmp_path / "requirements.txt"
-    req.write_text("rths-there-is-no-such-package-0xdead==0.0.1\n")
+    req.write_text("this is not a requirement ===\n")  # pip refuses it at once, no network needed
     env = {**os.environ, "RTHS_VENV": str(tmp_path / "venv"), "RTHS_REQUIREMENTS": str(req)}
     proc = subprocess.run([str(ROOT / "rths"), "setup"], capture_output=True, text=True, env=env, timeout=600)
     assert proc.returncode != 0
