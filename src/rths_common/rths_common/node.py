@@ -222,7 +222,14 @@ def spin_until_finished(nodes, executor_kind: str = "events", timeout_s: float |
         for n in nodes:
             if hasattr(n, "close"):
                 n.close()
-        ex.shutdown(timeout_sec=1.0)
+        # Take the nodes out of the executor and let it stop completely before anyone destroys a
+        # node: destroying one the EventsExecutor still holds can crash the process.
+        for n in nodes:
+            try:
+                ex.remove_node(n)
+            except Exception:  # already gone
+                pass
+        ex.shutdown(timeout_sec=5.0)
     return ok
 
 
