@@ -222,12 +222,13 @@ def spin_until_finished(nodes, executor_kind: str = "events", timeout_s: float |
         for n in nodes:
             if hasattr(n, "close"):
                 n.close()
-        # Take the nodes out of the executor and let it stop completely before anyone destroys a
-        # node: destroying one the EventsExecutor still holds can crash the process.
+        # Detach the nodes (remove them and drop their weak reference to the executor) and let the
+        # executor stop completely before anyone destroys a node: Node.destroy_node() wakes the
+        # node's executor, and waking an EventsExecutor that is shut down crashes the process.
         for n in nodes:
             try:
-                ex.remove_node(n)
-            except Exception:  # already gone
+                n.executor = None
+            except Exception:  # already detached
                 pass
         ex.shutdown(timeout_sec=5.0)
     return ok
