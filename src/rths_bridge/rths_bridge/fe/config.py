@@ -19,6 +19,8 @@ import hashlib
 import json
 from dataclasses import asdict, dataclass, fields
 
+from rths_common import fields as F
+
 # AISC Steel Construction Manual, 15th ed., Table 1-1, W36x194 (imperial values converted with
 # 1 in = 0.0254 m): d = 36.5 in, bf = 12.1 in, tf = 1.26 in, tw = 0.765 in.
 IN = 0.0254  # m per inch (exact)
@@ -33,12 +35,7 @@ MESH_PRESETS = {
 
 
 def _num(where, name, value, *, lo=None, lo_incl=False, hi=None, hi_incl=True):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{where}.{name}: must be a number, got {value!r}") from None
-    if isinstance(value, bool) or v != v or v in (float("inf"), float("-inf")):
-        raise ValueError(f"{where}.{name}: must be a finite number, got {value!r}")
+    v = F.number(F.join(where, name), value)  # the shared check: a finite number, not a bool
     if lo is not None and (v < lo or (v == lo and not lo_incl)):
         raise ValueError(f"{where}.{name}: must be {'>=' if lo_incl else '>'} {lo}, got {value!r}")
     if hi is not None and (v > hi or (v == hi and not hi_incl)):
